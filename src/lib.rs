@@ -1,0 +1,24 @@
+//! # bevy_ocean
+//!
+//! A real-time, physically based ocean for Bevy.
+//!
+//! ## Technique
+//!
+//! The sea surface is a sum of random waves whose energy follows an empirical spectrum
+//! (Tessendorf, *Simulating Ocean Water*, 2004):
+//!
+//! - **Spectrum**: JONSWAP with a fetch clamp at the fully developed sea,
+//!   Kitaigorodskii's depth attenuation (TMA), Donelan–Banner directional spreading with
+//!   Horvath's swell (*Empirical directional wave spectra for computer graphics*, 2015), and
+//!   finite-depth dispersion with capillary waves. Every cascade simulates a disjoint
+//!   wavenumber band; initial amplitudes come from deterministic Gaussian pairs keyed by the
+//!   signed wavenumber index, so changing the FFT size keeps the long waves.
+//! - **Evolution**: exact, periodic phases (frequencies quantised to the loop period, time
+//!   reduced in integer ticks), so the ocean never drifts, even after days.
+//! - **Fields**: height, choppy horizontal displacement, slopes and displacement derivatives
+//!   through inverse FFTs, eight real fields packed into four complex transforms; the Jacobian
+//!   of the displacement drives foam.
+//! - **Reference**: the whole simulation in f64 on the CPU (rustfft), the
+//!   ground truth of the GPU tests.
+//!
+//! Corrections to the design document are listed in each module's documentation.

@@ -1,0 +1,569 @@
+//! Headless GPU test harness.
+//!
+//! Builds a Bevy [`App`] with the render plugin and no window (no winit, no pipelined rendering, so
+//! one [`GpuApp::step`] runs the main world *and* the render world to completion), picks a Vulkan
+//! adapter, steps frames with a fixed simulated time step, and reads textures (every layer of a 2D
+//! array, any mip) and render targets back to the CPU.
+//!
+//! Adapter choice: a real GPU when there is one (discrete, then integrated, then virtual), Mesa's
+//! lavapipe (`llvmpipe`) otherwise. `BEVY_OCEAN_TEST_ADAPTER=<substring>` forces the adapter whose
+//! name contains the substring (case-insensitive), e.g. `llvmpipe` or `nvidia`. When no Vulkan
+//! adapter exists the tests fail with a message saying what to install: they never skip.
+//!
+//! Every wgpu validation or out-of-memory error raised while stepping is captured and turns into a
+//! test failure at the next [`GpuApp::step`] (see [`GpuApp::render_errors`]).
+
+#![allow(
+    dead_code,
+    reason = "each test module uses a different part of the harness"
+)]
+
+use std::sync::{Mutex, MutexGuard, Once, OnceLock};
+use std::time::Duration;
+
+use bevy::{
+    app::PluginsState,
+    log::LogPlugin,
+    prelude::*,
+    render::{
+        RenderApp, RenderPlugin,
+        error_handler::{RenderErrorHandler, RenderErrorPolicy},
+        pipelined_rendering::PipelinedRenderingPlugin,
+        render_asset::RenderAssets,
+        render_resource::{
+            BufferDescriptor, BufferUsages, CommandEncoderDescriptor, Extent3d, MapMode, Origin3d,
+            PollType, TexelCopyBufferInfo, TexelCopyBufferLayout, TexelCopyTextureInfo,
+            TextureAspect, TextureFormat,
+        },
+        renderer::{RenderAdapterInfo, RenderDevice, RenderQueue},
+        settings::{Backends, RenderCreation, WgpuSettings},
+        texture::GpuImage,
+    },
+    time::TimeUpdateStrategy,
+    window::ExitCondition,
+    winit::WinitPlugin,
+};
+
+/// Environment variable that forces an adapter by (case-insensitive) name substring.
+pub const ADAPTER_ENV: &str = "BEVY_OCEAN_TEST_ADAPTER";
+
+/// What to install when no adapter is found (kept in one place: README and CI say the same).
+pub const INSTALL_HINT: &str = "install the Vulkan loader and a Vulkan driver; on a machine \
+without a GPU, Mesa's software driver lavapipe: `sudo apt-get install libvulkan1 \
+mesa-vulkan-drivers` (or run `scripts/test`, which installs them)";
+
+/// The adapter the harness renders with, chosen once per process.
+#[derive(Clone, Debug)]
+pub struct ChosenAdapter {
+    /// Adapter name as reported by the driver, e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`.
+    pub name: String,
+    /// Discrete, integrated, virtual or CPU.
+    pub device_type: wgpu::DeviceType,
+    /// Driver name and version string.
+    pub driver: String,
+}
+
+impl ChosenAdapter {
+    /// True for software rasterisers (lavapipe): tests use this to pick smaller sizes.
+    pub fn is_software(&self) -> bool {
+        self.device_type == wgpu::DeviceType::Cpu
+    }
+}
+
+fn rank(device_type: wgpu::DeviceType) -> u8 {
+    match device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    }
+}
+
+/// Picks the adapter (see the module docs). Panics, with what to install, when there is none.
+pub fn chosen_adapter() -> &'static ChosenAdapter {
+    static CHOSEN: OnceLock<Result<ChosenAdapter, String>> = OnceLock::new();
+    let chosen = CHOSEN.get_or_init(|| {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = Backends::VULKAN;
+        let instance = wgpu::Instance::new(desc);
+        let adapters = bevy::tasks::block_on(instance.enumerate_adapters(Backends::VULKAN));
+        let mut infos: Vec<wgpu::AdapterInfo> = adapters.iter().map(|a| a.get_info()).collect();
+        if infos.is_empty() {
+            return Err(format!("no Vulkan adapter found: {INSTALL_HINT}"));
+        }
+        infos.sort_by_key(|info| rank(info.device_type));
+        let info = match std::env::var(ADAPTER_ENV) {
+            Ok(wanted) if !wanted.is_empty() => {
+                let wanted_lower = wanted.to_lowercase();
+                let names: Vec<&str> = infos.iter().map(|i| i.name.as_str()).collect();
+                infos
+                    .iter()
+                    .find(|i| i.name.to_lowercase().contains(&wanted_lower))
+                    .cloned()
+                    .ok_or_else(|| {
+                        format!("{ADAPTER_ENV}={wanted} matches none of the adapters {names:?}")
+                    })?
+            }
+            _ => infos[0].clone(),
+        };
+        Ok(ChosenAdapter {
+            name: info.name,
+            device_type: info.device_type,
+            driver: format!("{} {}", info.driver, info.driver_info),
+        })
+    });
+    match chosen {
+        Ok(chosen) => chosen,
+        Err(message) => panic!("GPU test harness: {message}"),
+    }
+}
+
+/// One GPU test at a time: lavapipe already uses every core, and parallel devices only thrash.
+fn gpu_lock() -> MutexGuard<'static, ()> {
+    static LOCK: Mutex<()> = Mutex::new(());
+    // A test that panicked while holding the lock poisons it; the next test may still run.
+    LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Render errors captured by the harness's [`RenderErrorHandler`], in the main world.
+#[derive(Resource, Default)]
+struct CapturedRenderErrors(Vec<String>);
+
+/// A headless Bevy app driven frame by frame.
+pub struct GpuApp {
+    /// The app. Tests add their plugins, resources and entities through it.
+    pub app: App,
+    frames: u64,
+    _lock: MutexGuard<'static, ()>,
+}
+
+/// Options of a [`GpuApp`].
+#[derive(Clone, Debug)]
+pub struct GpuAppOptions {
+    /// Simulated time added by every step (fixed, independent of wall-clock time).
+    pub time_step: Duration,
+}
+
+impl Default for GpuAppOptions {
+    fn default() -> Self {
+        Self {
+            time_step: Duration::from_secs_f64(1.0 / 60.0),
+        }
+    }
+}
+
+impl GpuApp {
+    /// Builds a headless app with default options; `setup` adds the plugins under test.
+    pub fn new(setup: impl FnOnce(&mut App)) -> Self {
+        Self::with_options(GpuAppOptions::default(), setup)
+    }
+
+    /// Builds a headless app; `setup` runs after the default plugins are added and before the
+    /// app is finished, so it may add plugins.
+    pub fn with_options(options: GpuAppOptions, setup: impl FnOnce(&mut App)) -> Self {
+        let adapter = chosen_adapter();
+        let lock = gpu_lock();
+
+        let wgpu_settings = WgpuSettings {
+            backends: Some(Backends::VULKAN),
+            adapter_name: Some(adapter.name.to_lowercase()),
+            ..default()
+        };
+        let plugins = DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: None,
+                exit_condition: ExitCondition::DontExit,
+                close_when_requested: false,
+                ..default()
+            })
+            .set(RenderPlugin {
+                render_creation: RenderCreation::Automatic(Box::new(wgpu_settings)),
+                // Pipelines are ready on the frame that queues them: no waiting loops in tests.
+                synchronous_pipeline_compilation: true,
+                ..default()
+            })
+            .disable::<WinitPlugin>()
+            // The render world runs inside `App::update`, so a step ends with its GPU work queued.
+            .disable::<PipelinedRenderingPlugin>();
+
+        // Only the first app of the process may install the global tracing subscriber.
+        static LOG_ONCE: Once = Once::new();
+        let mut first = false;
+        LOG_ONCE.call_once(|| first = true);
+        let plugins = if first {
+            plugins.set(LogPlugin {
+                filter: "wgpu=error,naga=warn,bevy_render=warn,bevy_ocean=debug".into(),
+                ..default()
+            })
+        } else {
+            plugins.disable::<LogPlugin>()
+        };
+
+        let mut app = App::new();
+        app.add_plugins(plugins)
+            .insert_resource(TimeUpdateStrategy::ManualDuration(options.time_step))
+            .init_resource::<CapturedRenderErrors>()
+            .insert_resource(RenderErrorHandler(|error, main_world, _render_world| {
+                let message = format!("{:?}: {}", error.ty, error.description);
+                main_world
+                    .resource_mut::<CapturedRenderErrors>()
+                    .0
+                    .push(message);
+                RenderErrorPolicy::StopRendering
+            }));
+        setup(&mut app);
+
+        while app.plugins_state() == PluginsState::Adding {
+            bevy::tasks::tick_global_task_pools_on_main_thread();
+        }
+        app.finish();
+        app.cleanup();
+
+        Self {
+            app,
+            frames: 0,
+            _lock: lock,
+        }
+    }
+
+    /// The adapter the render world actually got (checked against the harness's choice).
+    pub fn adapter_info(&self) -> wgpu::AdapterInfo {
+        (*self.render_world().resource::<RenderAdapterInfo>().0).clone()
+    }
+
+    /// Frames stepped so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// The render world (read-only).
+    pub fn render_world(&self) -> &World {
+        self.app.sub_app(RenderApp).world()
+    }
+
+    /// The render world, mutably.
+    pub fn render_world_mut(&mut self) -> &mut World {
+        self.app.sub_app_mut(RenderApp).world_mut()
+    }
+
+    /// Render errors (wgpu validation, out of memory, device lost) captured so far.
+    pub fn render_errors(&self) -> &[String] {
+        &self.app.world().resource::<CapturedRenderErrors>().0
+    }
+
+    /// Steps `n` frames of fixed simulated time and waits until the GPU has finished them.
+    /// Panics on the first render error.
+    pub fn step(&mut self, n: u32) {
+        for _ in 0..n {
+            self.app.update();
+            self.frames += 1;
+            self.wait_idle();
+            let errors = self.render_errors();
+            assert!(
+                errors.is_empty(),
+                "render error(s) in frame {}: {errors:#?}",
+                self.frames
+            );
+        }
+    }
+
+    fn wait_idle(&self) {
+        self.render_world()
+            .resource::<RenderDevice>()
+            .poll(PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .expect("GPU did not finish the frame");
+    }
+
+    /// Reads mip 0 of every layer of `image` back as `f32` (see [`Self::read_texture_mip`]).
+    pub fn read_texture(&self, image: &Handle<Image>) -> TextureData {
+        self.read_texture_mip(image, 0)
+    }
+
+    /// Reads one mip level of every layer of `image` back to the CPU. Float formats are returned
+    /// as they are stored, unorm formats normalised to 0..=1 (sRGB formats *not* decoded), integer
+    /// formats converted to `f32`. Panics if the image is not on the GPU yet (step first).
+    pub fn read_texture_mip(&self, image: &Handle<Image>, mip: u32) -> TextureData {
+        let world = self.render_world();
+        let gpu_image = world
+            .resource::<RenderAssets<GpuImage>>()
+            .get(image)
+            .expect("image is not on the GPU yet: step at least one frame before reading it");
+        let desc = &gpu_image.texture_descriptor;
+        assert!(
+            mip < desc.mip_level_count,
+            "mip {mip} of a texture with {} levels",
+            desc.mip_level_count
+        );
+        let format = desc.format;
+        let (channels, decode) = texel_decoder(format);
+        let texel_bytes = format
+            .block_copy_size(None)
+            .expect("color format has a block size");
+        let width = (desc.size.width >> mip).max(1);
+        let height = (desc.size.height >> mip).max(1);
+        let layers = desc.size.depth_or_array_layers;
+        let row_bytes = width * texel_bytes;
+        let padded_row_bytes = row_bytes.div_ceil(256) * 256;
+
+        let device = world.resource::<RenderDevice>();
+        let queue = world.resource::<RenderQueue>();
+        let buffer = device.create_buffer(&BufferDescriptor {
+            label: Some("gpu test readback"),
+            size: u64::from(padded_row_bytes) * u64::from(height) * u64::from(layers),
+            usage: BufferUsages::COPY_DST | BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&CommandEncoderDescriptor {
+            label: Some("gpu test readback"),
+        });
+        encoder.copy_texture_to_buffer(
+            TexelCopyTextureInfo {
+                texture: &gpu_image.texture,
+                mip_level: mip,
+                origin: Origin3d::ZERO,
+                aspect: TextureAspect::All,
+            },
+            TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_row_bytes),
+                    rows_per_image: Some(height),
+                },
+            },
+            Extent3d {
+                width,
+                height,
+                depth_or_array_layers: layers,
+            },
+        );
+        queue.submit([encoder.finish()]);
+
+        let slice = buffer.slice(..);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(MapMode::Read, move |result| {
+            let _ = sender.send(result);
+        });
+        device
+            .poll(PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .expect("GPU did not finish the readback");
+        receiver
+            .recv()
+            .expect("map callback ran")
+            .expect("readback buffer mapped");
+
+        let bytes = slice.get_mapped_range();
+        let mut texels = Vec::with_capacity((width * height * layers * channels) as usize);
+        for row in bytes.chunks_exact(padded_row_bytes as usize) {
+            for texel in row[..row_bytes as usize].chunks_exact(texel_bytes as usize) {
+                decode(texel, &mut texels);
+            }
+        }
+        drop(bytes);
+        buffer.unmap();
+
+        TextureData {
+            format,
+            width,
+            height,
+            layers,
+            channels,
+            texels,
+        }
+    }
+
+    /// Reads an 8-bit colour image (a render target) as RGBA8, layer 0, mip 0. BGRA formats are
+    /// swizzled to RGBA; sRGB formats are returned as stored (gamma-encoded), as a PNG holds them.
+    pub fn read_rgba8(&self, image: &Handle<Image>) -> RgbaImage {
+        let data = self.read_texture(image);
+        assert!(
+            matches!(
+                data.format,
+                TextureFormat::Rgba8Unorm
+                    | TextureFormat::Rgba8UnormSrgb
+                    | TextureFormat::Bgra8Unorm
+                    | TextureFormat::Bgra8UnormSrgb
+            ),
+            "read_rgba8 needs an 8-bit RGBA/BGRA image, got {:?}",
+            data.format
+        );
+        let pixels = data
+            .layer(0)
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]].map(|v| (v * 255.0).round() as u8))
+            .collect();
+        RgbaImage {
+            width: data.width,
+            height: data.height,
+            pixels,
+        }
+    }
+}
+
+type Decoder = fn(&[u8], &mut Vec<f32>);
+
+/// Channel count and byte decoder of each format the tests read back.
+fn texel_decoder(format: TextureFormat) -> (u32, Decoder) {
+    fn f32s(texel: &[u8], out: &mut Vec<f32>) {
+        out.extend(
+            texel
+                .chunks_exact(4)
+                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        );
+    }
+    fn f16s(texel: &[u8], out: &mut Vec<f32>) {
+        out.extend(
+            texel
+                .chunks_exact(2)
+                .map(|b| f16_to_f32(u16::from_le_bytes([b[0], b[1]]))),
+        );
+    }
+    fn u32s(texel: &[u8], out: &mut Vec<f32>) {
+        out.extend(
+            texel
+                .chunks_exact(4)
+                .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32),
+        );
+    }
+    fn unorm8(texel: &[u8], out: &mut Vec<f32>) {
+        out.extend(texel.iter().map(|&b| f32::from(b) / 255.0));
+    }
+    fn bgra8(texel: &[u8], out: &mut Vec<f32>) {
+        out.extend([texel[2], texel[1], texel[0], texel[3]].map(|b| f32::from(b) / 255.0));
+    }
+    use TextureFormat as F;
+    match format {
+        F::Rgba32Float => (4, f32s),
+        F::Rg32Float => (2, f32s),
+        F::R32Float => (1, f32s),
+        F::Rgba16Float => (4, f16s),
+        F::Rg16Float => (2, f16s),
+        F::R16Float => (1, f16s),
+        F::R32Uint => (1, u32s),
+        F::Rg32Uint => (2, u32s),
+        F::Rgba32Uint => (4, u32s),
+        F::R8Unorm => (1, unorm8),
+        F::Rg8Unorm => (2, unorm8),
+        F::Rgba8Unorm | F::Rgba8UnormSrgb => (4, unorm8),
+        F::Bgra8Unorm | F::Bgra8UnormSrgb => (4, bgra8),
+        other => panic!("the test harness cannot read back {other:?} yet"),
+    }
+}
+
+/// IEEE 754 binary16 → binary32, exact for every value (subnormals, infinities, NaN).
+pub fn f16_to_f32(bits: u16) -> f32 {
+    let sign = u32::from(bits >> 15) << 31;
+    let exponent = u32::from((bits >> 10) & 0x1f);
+    let mantissa = u32::from(bits & 0x3ff);
+    let magnitude = match (exponent, mantissa) {
+        (0, 0) => 0,
+        // Subnormal: value = mantissa · 2⁻²⁴, exactly representable in f32.
+        (0, m) => {
+            let value = m as f32 * 2f32.powi(-24);
+            return if sign == 0 { value } else { -value };
+        }
+        (0x1f, 0) => 0xff << 23,
+        (0x1f, m) => (0xff << 23) | (m << 13),
+        (e, m) => ((e + 127 - 15) << 23) | (m << 13),
+    };
+    f32::from_bits(sign | magnitude)
+}
+
+/// A texture read back to the CPU: `texels[((layer · height + y) · width + x) · channels + c]`.
+#[derive(Clone, Debug)]
+pub struct TextureData {
+    /// The GPU format it was read from.
+    pub format: TextureFormat,
+    /// Width of the mip level read, in texels.
+    pub width: u32,
+    /// Height of the mip level read, in texels.
+    pub height: u32,
+    /// Array layers (1 for a plain 2D texture).
+    pub layers: u32,
+    /// Channels per texel (1, 2 or 4).
+    pub channels: u32,
+    /// All channels of all texels, layer-major, then row-major.
+    pub texels: Vec<f32>,
+}
+
+impl TextureData {
+    /// Channel `c` of texel (x, y) of `layer`.
+    pub fn get(&self, x: u32, y: u32, layer: u32, c: u32) -> f32 {
+        assert!(x < self.width && y < self.height && layer < self.layers && c < self.channels);
+        self.texels[(((layer * self.height + y) * self.width + x) * self.channels + c) as usize]
+    }
+
+    /// All channels of one layer, row-major.
+    pub fn layer(&self, layer: u32) -> &[f32] {
+        let len = (self.width * self.height * self.channels) as usize;
+        &self.texels[layer as usize * len..(layer as usize + 1) * len]
+    }
+
+    /// One channel of one layer, row-major.
+    pub fn channel(&self, layer: u32, c: u32) -> Vec<f32> {
+        self.layer(layer)
+            .iter()
+            .skip(c as usize)
+            .step_by(self.channels as usize)
+            .copied()
+            .collect()
+    }
+
+    /// True when every value is finite (no NaN, no ±∞).
+    pub fn all_finite(&self) -> bool {
+        self.texels.iter().all(|v| v.is_finite())
+    }
+}
+
+/// An 8-bit RGBA image read back from a render target.
+#[derive(Clone, Debug)]
+pub struct RgbaImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Row-major pixels.
+    pub pixels: Vec<[u8; 4]>,
+}
+
+impl RgbaImage {
+    /// Pixel (x, y).
+    pub fn get(&self, x: u32, y: u32) -> [u8; 4] {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// Mean of each channel over the image, 0..=255.
+    pub fn mean(&self) -> [f64; 4] {
+        let mut sum = [0.0; 4];
+        for p in &self.pixels {
+            for c in 0..4 {
+                sum[c] += f64::from(p[c]);
+            }
+        }
+        sum.map(|s| s / self.pixels.len() as f64)
+    }
+
+    /// Writes the image as a PNG (for golden images and for looking at failures).
+    pub fn save_png(&self, path: impl AsRef<std::path::Path>) {
+        let path = path.as_ref();
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).expect("create the PNG's folder");
+        }
+        let flat: Vec<u8> = self.pixels.iter().flatten().copied().collect();
+        image::save_buffer(
+            path,
+            &flat,
+            self.width,
+            self.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .unwrap_or_else(|e| panic!("write {}: {e}", path.display()));
+    }
+}

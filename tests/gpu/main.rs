@@ -1,0 +1,7 @@
+//! GPU integration tests, all in one binary (every test binary links all of Bevy).
+//!
+//! Runs on whatever Vulkan adapter the harness picks: a real GPU if present, Mesa's lavapipe
+//! otherwise (CI). `BEVY_OCEAN_TEST_ADAPTER=<name substring>` forces one. See `harness.rs`.
+
+mod harness;
+mod harness_tests;
