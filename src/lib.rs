@@ -7,7 +7,7 @@
 //! The sea surface is a sum of random waves whose energy follows an empirical spectrum
 //! (Tessendorf, *Simulating Ocean Water*, 2004):
 //!
-//! - **Spectrum**: JONSWAP with a fetch clamp at the fully developed sea,
+//! - **Spectrum** ([`spectrum`]): JONSWAP with a fetch clamp at the fully developed sea,
 //!   Kitaigorodskii's depth attenuation (TMA), Donelan–Banner directional spreading with
 //!   Horvath's swell (*Empirical directional wave spectra for computer graphics*, 2015), and
 //!   finite-depth dispersion with capillary waves. Every cascade simulates a disjoint
@@ -22,3 +22,5 @@
 //!   ground truth of the GPU tests.
 //!
 //! Corrections to the design document are listed in each module's documentation.
+
+pub mod spectrum;

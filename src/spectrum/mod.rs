@@ -1,0 +1,395 @@
+//! The wave spectrum in f64, without a GPU (design §1.2.3–1.2.4.3).
+//!
+//! Takes the physical sea state (gravity, depth, wind, fetch, γ, swell, spread) and produces:
+//! - the directional wavenumber spectrum Ψ(k⃗) (m⁴), normalised so that `∫ Ψ d²k = m0`, the
+//!   height variance: `Ψ(k⃗) = S_TMA(ω) D(ω, θ) (dω/dk) / k · e^{-k²l²}` with ω = ω(|k⃗|);
+//! - each cascade's disjoint wavenumber band ([`cascade_bands`]);
+//! - the initial amplitudes h₀(k⃗) of one cascade ([`initial_spectrum`]) with
+//!   `E|h₀|² = Ψ Δk² / 2` (design-notes §1: the design's factors give 4× the variance);
+//! - the exact, periodic phase of each wave ([`phase`]).
+//!
+//! The GPU passes evaluate the same formulas in f32; the tests of `tests/gpu` compare them with
+//! this module. The CPU reference simulation built on it is [`crate::reference`].
+//!
+//! References: Tessendorf, *Simulating Ocean Water* (2004); Horvath, *Empirical directional wave
+//! spectra for computer graphics* (DigiPro 2015).
+
+pub mod dispersion;
+pub mod jonswap;
+pub mod noise;
+pub mod phase;
+pub mod spreading;
+
+use std::f64::consts::TAU;
+
+use bevy::math::DVec2;
+use rustfft::num_complex::Complex64;
+
+pub use dispersion::{DispersionParams, dispersion, dispersion_derivative};
+pub use jonswap::{JonswapParams, jonswap, tma_attenuation};
+pub use noise::gaussian_pair;
+pub use spreading::{SpreadingParams, donelan_banner, spreading};
+
+/// Everything the spectrum depends on, in SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpectrumParams {
+    /// Gravity, depth and capillarity.
+    pub dispersion: DispersionParams,
+    /// α, ω_p and γ of the wind sea.
+    pub jonswap: JonswapParams,
+    /// Swell and spread blend.
+    pub spreading: SpreadingParams,
+    /// Direction the wind blows toward, rad, measured from +x toward +z.
+    pub wind_direction: f64,
+    /// Short-wave fade length l, m (Tessendorf's `e^{-k²l²}`); 0 keeps every short wave.
+    pub short_wave_fade: f64,
+}
+
+/// Tessendorf's small-wave suppression `e^{-k² l²}`.
+pub fn short_wave_fade(k: f64, length: f64) -> f64 {
+    (-(k * length) * (k * length)).exp()
+}
+
+/// The directional wavenumber spectrum Ψ(k⃗), m⁴. Zero at k⃗ = 0.
+pub fn directional_spectrum(k: DVec2, p: &SpectrumParams) -> f64 {
+    let k_len = k.length();
+    if !k_len.is_finite() || k_len <= 0.0 {
+        return 0.0;
+    }
+    let omega = dispersion(k_len, &p.dispersion);
+    let s = jonswap(omega, &p.jonswap)
+        * tma_attenuation(omega, p.dispersion.depth, p.dispersion.gravity);
+    if s == 0.0 {
+        return 0.0;
+    }
+    let theta = k.y.atan2(k.x) - p.wind_direction;
+    s * spreading(omega, theta, p.jonswap.peak_omega, &p.spreading)
+        * dispersion_derivative(k_len, &p.dispersion)
+        / k_len
+        * short_wave_fade(k_len, p.short_wave_fade)
+}
+
+/// The height variance of the continuous spectrum between two wavenumbers, m²:
+/// `∫_{k_min}^{k_max} S_TMA(ω(k)) (dω/dk) e^{-k²l²} dk` (the spreading integrates to 1), by
+/// Simpson's rule on a log grid fine enough for 10⁻⁸ relative accuracy.
+pub fn band_variance(p: &SpectrumParams, k_min: f64, k_max: f64) -> f64 {
+    let k_min = k_min.max(1e-6);
+    if k_max.is_nan() || k_max <= k_min {
+        return 0.0;
+    }
+    let density = |k: f64| {
+        let omega = dispersion(k, &p.dispersion);
+        jonswap(omega, &p.jonswap)
+            * tma_attenuation(omega, p.dispersion.depth, p.dispersion.gravity)
+            * dispersion_derivative(k, &p.dispersion)
+            * short_wave_fade(k, p.short_wave_fade)
+    };
+    let steps = 8192;
+    let (a, b) = (k_min.ln(), k_max.ln());
+    let h = (b - a) / steps as f64;
+    let at = |i: usize| {
+        let k = (a + h * i as f64).exp();
+        density(k) * k
+    };
+    let mut sum = at(0) + at(steps);
+    for i in 1..steps {
+        sum += if i % 2 == 1 { 4.0 } else { 2.0 } * at(i);
+    }
+    sum * h / 3.0
+}
+
+/// Significant wave height H_s = 4 √m0, m.
+pub fn significant_wave_height(variance: f64) -> f64 {
+    4.0 * variance.max(0.0).sqrt()
+}
+
+/// The wavenumber band one cascade simulates: `k_min ≤ |k⃗| < k_max`, rad/m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CascadeBand {
+    /// Side of the square tile the cascade repeats over, m.
+    pub tile_length: f64,
+    /// Lower edge of the band (inclusive), rad/m; 0 for the first cascade.
+    pub k_min: f64,
+    /// Upper edge of the band (exclusive), rad/m.
+    pub k_max: f64,
+}
+
+impl CascadeBand {
+    /// Spacing of the wavenumber grid, Δk = 2π/L, rad/m.
+    pub fn delta_k(&self) -> f64 {
+        TAU / self.tile_length
+    }
+
+    /// Whether |k⃗| lies in the band.
+    pub fn contains(&self, k: f64) -> bool {
+        k >= self.k_min && k < self.k_max
+    }
+}
+
+/// Disjoint bands of cascades with the given tile lengths (m, in decreasing order), FFT size `n`
+/// and `samples_per_wavelength` (≥ 2) for the shortest wave of each band.
+///
+/// Cascade i simulates up to `k_max,i = 2π N / (samples_per_wavelength · L_i)`, so its shortest
+/// wave spans that many texels (design-notes §2: at least four, or foam shows grid lines); the
+/// next cascade takes over from there. No wave is simulated twice. Where a cascade's tile is so
+/// much smaller than the previous one that its fundamental 2π/L lies above the previous band's
+/// edge, the waves in between are lost: [`band_gaps`] reports them.
+pub fn cascade_bands(
+    tile_lengths: &[f64],
+    n: u32,
+    samples_per_wavelength: f64,
+) -> Vec<CascadeBand> {
+    let mut k_min = 0.0;
+    tile_lengths
+        .iter()
+        .map(|&tile_length| {
+            let k_max = (TAU * f64::from(n) / (samples_per_wavelength * tile_length)).max(k_min);
+            let band = CascadeBand {
+                tile_length,
+                k_min,
+                k_max,
+            };
+            k_min = k_max;
+            band
+        })
+        .collect()
+}
+
+/// Wavenumber ranges (rad/m) that no cascade can represent: between one band's upper edge and
+/// the next cascade's fundamental 2π/L.
+pub fn band_gaps(bands: &[CascadeBand]) -> Vec<(f64, f64)> {
+    bands
+        .windows(2)
+        .filter_map(|pair| {
+            let fundamental = pair[1].delta_k();
+            (fundamental > pair[1].k_min).then_some((pair[1].k_min, fundamental))
+        })
+        .collect()
+}
+
+/// The signed frequency index of FFT bin `i` of `n`: 0, 1, …, n/2 − 1, −n/2, …, −1.
+pub fn signed_index(i: u32, n: u32) -> i32 {
+    if i < n / 2 {
+        i as i32
+    } else {
+        i as i32 - n as i32
+    }
+}
+
+/// The wave vector of bin (i, j) (column, row) of an n×n grid over a tile of length L, rad/m.
+pub fn wave_vector(i: u32, j: u32, n: u32, tile_length: f64) -> DVec2 {
+    DVec2::new(f64::from(signed_index(i, n)), f64::from(signed_index(j, n))) * (TAU / tile_length)
+}
+
+/// Whether bin (i, j) takes part in the simulation: not the DC bin, not the Nyquist row or
+/// column (whose Hermitian partners are themselves, design-notes §2), inside the band.
+pub fn bin_is_active(i: u32, j: u32, n: u32, band: &CascadeBand) -> bool {
+    let (si, sj) = (signed_index(i, n), signed_index(j, n));
+    let nyquist = -(n as i32 / 2);
+    if (si == 0 && sj == 0) || si == nyquist || sj == nyquist {
+        return false;
+    }
+    band.contains(wave_vector(i, j, n, band.tile_length).length())
+}
+
+/// The initial amplitudes h₀(k⃗) of one cascade, row-major (row j = k_z index), m:
+/// `h₀ = (ξ_r + iξ_i)/√2 · √(Ψ Δk² / 2)`, so `E|h₀|² = Ψ Δk² / 2`. Inactive bins are zero.
+pub fn initial_spectrum(
+    p: &SpectrumParams,
+    band: &CascadeBand,
+    n: u32,
+    seed: u32,
+    cascade: u32,
+) -> Vec<Complex64> {
+    let dk = band.delta_k();
+    let mut h0 = vec![Complex64::new(0.0, 0.0); (n * n) as usize];
+    for j in 0..n {
+        for i in 0..n {
+            if !bin_is_active(i, j, n, band) {
+                continue;
+            }
+            let k = wave_vector(i, j, n, band.tile_length);
+            let amplitude = (directional_spectrum(k, p) * dk * dk / 2.0).sqrt();
+            let (xr, xi) = gaussian_pair(seed, cascade, signed_index(i, n), signed_index(j, n));
+            h0[(j * n + i) as usize] = Complex64::new(xr, xi) * (amplitude / 2f64.sqrt());
+        }
+    }
+    h0
+}
+
+/// The expected height variance of one cascade's discrete field, m²: `Σ_active Ψ(k⃗) Δk²`.
+pub fn discrete_variance(p: &SpectrumParams, band: &CascadeBand, n: u32) -> f64 {
+    let dk = band.delta_k();
+    let mut sum = 0.0;
+    for j in 0..n {
+        for i in 0..n {
+            if bin_is_active(i, j, n, band) {
+                sum += directional_spectrum(wave_vector(i, j, n, band.tile_length), p);
+            }
+        }
+    }
+    sum * dk * dk
+}
+
+/// Wavelength of the peak of the wind sea, m (2π/k_p with ω(k_p) = ω_p, by bisection).
+pub fn peak_wavelength(p: &SpectrumParams) -> f64 {
+    let target = p.jonswap.peak_omega;
+    if !target.is_finite() {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (1e-9_f64, 1e9_f64);
+    for _ in 0..200 {
+        let mid = (lo * hi).sqrt();
+        if dispersion(mid, &p.dispersion) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    TAU / (lo * hi).sqrt()
+}
+
+/// Peak period of the wind sea, s (2π/ω_p); 0 for a calm.
+pub fn peak_period(p: &SpectrumParams) -> f64 {
+    if p.jonswap.peak_omega.is_finite() {
+        TAU / p.jonswap.peak_omega
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    pub(crate) fn moderate_sea() -> SpectrumParams {
+        let dispersion = DispersionParams::default();
+        SpectrumParams {
+            dispersion,
+            jonswap: JonswapParams::from_wind(10.0, 100_000.0, dispersion.gravity, 3.3),
+            spreading: SpreadingParams {
+                swell: 0.2,
+                spread_blend: 1.0,
+            },
+            wind_direction: 0.4,
+            short_wave_fade: 0.01,
+        }
+    }
+
+    #[test]
+    fn psi_integrates_to_the_band_variance() {
+        // ∫Ψ d²k over an annulus in polar coordinates equals the 1D band variance: checks the
+        // (dω/dk)/k Jacobian and the spreading's normalisation together.
+        let p = moderate_sea();
+        let (k0, k1): (f64, f64) = (0.02, 2.0);
+        let (nr, nt) = (4000, 720);
+        let (a, b) = (k0.ln(), k1.ln());
+        let hr = (b - a) / nr as f64;
+        let ht = TAU / nt as f64;
+        let mut sum = 0.0;
+        for ir in 0..nr {
+            let k = (a + hr * (ir as f64 + 0.5)).exp();
+            for it in 0..nt {
+                let t = -PI + ht * (it as f64 + 0.5);
+                sum += directional_spectrum(DVec2::new(k * t.cos(), k * t.sin()), &p) * k * k;
+            }
+        }
+        let polar = sum * hr * ht;
+        let band = band_variance(&p, k0, k1);
+        assert!((polar - band).abs() / band < 1e-5, "{polar} vs {band}");
+    }
+
+    #[test]
+    fn bands_are_disjoint_and_cover_the_grid() {
+        let bands = cascade_bands(&[500.0, 85.0, 16.0], 256, 4.0);
+        assert_eq!(bands[0].k_min, 0.0);
+        for pair in bands.windows(2) {
+            assert_eq!(pair[0].k_max, pair[1].k_min);
+        }
+        for band in &bands {
+            let expected = TAU * 256.0 / (4.0 * band.tile_length);
+            assert!((band.k_max - expected).abs() < 1e-12);
+        }
+        assert!(band_gaps(&bands).is_empty());
+        let gapped = cascade_bands(&[1000.0, 5.0], 64, 4.0);
+        assert_eq!(band_gaps(&gapped).len(), 1);
+    }
+
+    #[test]
+    fn dc_and_nyquist_are_inactive() {
+        let band = CascadeBand {
+            tile_length: 100.0,
+            k_min: 0.0,
+            k_max: f64::INFINITY,
+        };
+        assert!(!bin_is_active(0, 0, 16, &band));
+        assert!(!bin_is_active(8, 3, 16, &band));
+        assert!(!bin_is_active(3, 8, 16, &band));
+        assert!(bin_is_active(1, 0, 16, &band));
+        assert!(bin_is_active(15, 9, 16, &band));
+        assert_eq!(signed_index(8, 16), -8);
+        assert_eq!(signed_index(7, 16), 7);
+    }
+
+    #[test]
+    fn raising_n_keeps_the_long_waves() {
+        let p = moderate_sea();
+        let bands_small = cascade_bands(&[200.0], 32, 2.0);
+        let bands_large = cascade_bands(&[200.0], 64, 2.0);
+        let small = initial_spectrum(&p, &bands_small[0], 32, 9, 0);
+        let large = initial_spectrum(&p, &bands_large[0], 64, 9, 0);
+        let mut compared = 0;
+        for j in 0..32u32 {
+            for i in 0..32u32 {
+                let (si, sj) = (signed_index(i, 32), signed_index(j, 32));
+                if !bin_is_active(i, j, 32, &bands_small[0]) {
+                    continue;
+                }
+                let li = si.rem_euclid(64) as u32;
+                let lj = sj.rem_euclid(64) as u32;
+                assert_eq!(small[(j * 32 + i) as usize], large[(lj * 64 + li) as usize]);
+                compared += 1;
+            }
+        }
+        // The band is the inscribed circle of radius 16 bins: about π·16² ≈ 800 of them.
+        assert!(compared > 700, "{compared}");
+    }
+
+    #[test]
+    fn spectrum_is_finite_for_extreme_seas() {
+        for (wind, fetch, depth, fade) in [
+            (0.0, 1e5, f64::INFINITY, 0.0),
+            (0.01, 1.0, 0.01, 0.0),
+            (60.0, 1e9, 1e4, 10.0),
+            (30.0, 1e3, 0.5, 0.001),
+        ] {
+            let mut p = moderate_sea();
+            p.dispersion.depth = depth;
+            p.jonswap = JonswapParams::from_wind(wind, fetch, 9.81, 3.3);
+            p.short_wave_fade = fade;
+            let band = CascadeBand {
+                tile_length: 50.0,
+                k_min: 0.0,
+                k_max: f64::INFINITY,
+            };
+            for v in initial_spectrum(&p, &band, 16, 1, 0) {
+                assert!(
+                    v.re.is_finite() && v.im.is_finite(),
+                    "{wind} {fetch} {depth}: {v}"
+                );
+            }
+            assert!(band_variance(&p, 1e-3, 1e3).is_finite());
+        }
+    }
+
+    #[test]
+    fn peak_wavelength_and_period() {
+        let mut p = moderate_sea();
+        p.dispersion.surface_tension_over_density = 0.0;
+        let lambda = peak_wavelength(&p);
+        let expected = TAU * 9.81 / (p.jonswap.peak_omega * p.jonswap.peak_omega);
+        assert!((lambda - expected).abs() / expected < 1e-9);
+        assert!((peak_period(&p) - TAU / p.jonswap.peak_omega).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,105 @@
+//! Exact, periodic wave phases (design-notes §2, "Time").
+//!
+//! Takes a wave's angular frequency ω (rad/s), the loop period T (s) and the simulated time t (s)
+//! and produces its phase ω t in [−π, π), exactly periodic in T and free of drift at any t.
+//!
+//! `ω t` in f32 loses phase after hours (0.16 rad at ω = 20 rad/s after a day) and GPU `sin`/`cos`
+//! are only accurate on [−π, π]. So every ω is quantised to the nearest multiple n·ω₀ of
+//! ω₀ = 2π/T (rounded, not floored: the relative error is at most ω₀/(2ω)), time is reduced on
+//! the CPU in f64 to `ticks = ⌊frac(t/T) · 2³²⌋`, and the phase is the wrapping product
+//! `n · ticks mod 2³²` of two u32, read as a signed fraction of a turn. The GPU does the same
+//! integer product, so CPU and GPU phases agree to the last bit before the final conversion.
+
+use std::f64::consts::TAU;
+
+/// 2³², the number of ticks in one loop period.
+pub const TICKS_PER_PERIOD: f64 = 4_294_967_296.0;
+
+/// The quantised frequency index n = round(ω / ω₀), ω₀ = 2π/T; saturates at `u32::MAX`.
+pub fn frequency_index(omega: f64, period: f64) -> u32 {
+    let n = (omega * period / TAU).round();
+    if n.is_nan() || n <= 0.0 {
+        0
+    } else if n >= f64::from(u32::MAX) {
+        u32::MAX
+    } else {
+        n as u32
+    }
+}
+
+/// The quantised angular frequency n·ω₀, rad/s.
+pub fn quantised_omega(omega: f64, period: f64) -> f64 {
+    f64::from(frequency_index(omega, period)) * TAU / period
+}
+
+/// Simulated time reduced to ticks of the loop period: ⌊frac(t/T) · 2³²⌋. Negative times wrap.
+pub fn time_ticks(time: f64, period: f64) -> u32 {
+    let fraction = (time / period).rem_euclid(1.0);
+    if !fraction.is_finite() {
+        return 0;
+    }
+    // `as u64` then `as u32`: a fraction that rounds up to 1.0 wraps to tick 0.
+    ((fraction * TICKS_PER_PERIOD).floor() as u64) as u32
+}
+
+/// The phase of frequency index `n` at `ticks`, as the signed 32-bit fraction of a turn.
+pub fn phase_turns(n: u32, ticks: u32) -> i32 {
+    n.wrapping_mul(ticks) as i32
+}
+
+/// The phase of frequency index `n` at `ticks`, rad, in [−π, π).
+pub fn phase(n: u32, ticks: u32) -> f64 {
+    f64::from(phase_turns(n, ticks)) * (TAU / TICKS_PER_PERIOD)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn phase_is_exactly_periodic_also_after_thirty_days() {
+        let period = 1000.0;
+        let thirty_days = 30.0 * 86_400.0;
+        for n in [1, 17, 3183, 40_000] {
+            for t in [0.0, 12.345, thirty_days + 0.25] {
+                let a = phase(n, time_ticks(t, period));
+                let b = phase(n, time_ticks(t + period, period));
+                assert_eq!(a, b, "n {n}, t {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn phase_matches_omega_t_for_short_times() {
+        let period = 1000.0;
+        let omega = quantised_omega(2.5, period);
+        for t in [0.0, 0.016, 1.0, 37.7] {
+            let expected = (omega * t + PI).rem_euclid(TAU) - PI;
+            let got = phase(frequency_index(2.5, period), time_ticks(t, period));
+            // One tick of a 1000 s period is 2.3e-7 s: ω·tick ≈ 6e-7 rad.
+            assert!((got - expected).abs() < 2e-6, "t {t}: {got} vs {expected}");
+        }
+    }
+
+    #[test]
+    fn quantisation_rounds_to_nearest() {
+        let period = 1000.0;
+        let w0 = TAU / period;
+        assert_eq!(frequency_index(2.4 * w0, period), 2);
+        assert_eq!(frequency_index(2.6 * w0, period), 3);
+        assert_eq!(frequency_index(0.0, period), 0);
+        assert_eq!(frequency_index(f64::NAN, period), 0);
+        // Relative error at most ω₀/(2ω): under 0.5 % for a 10 s wave at T = 1000 s.
+        let omega = TAU / 10.0;
+        assert!((quantised_omega(omega, period) - omega).abs() / omega <= w0 / (2.0 * omega));
+    }
+
+    #[test]
+    fn negative_and_huge_times_are_finite() {
+        assert_eq!(time_ticks(-250.0, 1000.0), time_ticks(750.0, 1000.0));
+        assert_eq!(time_ticks(f64::NAN, 1000.0), 0);
+        let _ = time_ticks(1e300, 1000.0);
+        assert!(phase(u32::MAX, u32::MAX).abs() <= PI);
+    }
+}
