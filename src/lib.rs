@@ -18,9 +18,10 @@
 //! - **Fields**: height, choppy horizontal displacement, slopes and displacement derivatives
 //!   through inverse FFTs, eight real fields packed into four complex transforms; the Jacobian
 //!   of the displacement drives foam.
-//! - **Reference**: the whole simulation in f64 on the CPU (rustfft), the
+//! - **Reference** ([`reference`]): the whole simulation in f64 on the CPU (rustfft), the
 //!   ground truth of the GPU tests.
 //!
 //! Corrections to the design document are listed in each module's documentation.
 
+pub mod reference;
 pub mod spectrum;
