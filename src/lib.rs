@@ -23,5 +23,6 @@
 //!
 //! Corrections to the design document are listed in each module's documentation.
 
+pub mod fft;
 pub mod reference;
 pub mod spectrum;
