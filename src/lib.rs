@@ -25,4 +25,5 @@
 
 pub mod fft;
 pub mod reference;
+pub mod settings;
 pub mod spectrum;

@@ -1,0 +1,520 @@
+//! User settings of the simulation: [`OceanSettings`] and its parts, with validation.
+//!
+//! Takes what a user or a preset file sets and produces a valid sea: every field has a unit, a
+//! range and a default; [`OceanSettings::validate`] clamps an impossible value into its range
+//! (NaN becomes the default) and reports one warning naming the field. Nothing a user can type
+//! panics or puts NaN on screen.
+
+use bevy::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::fft::{FFT_SIZES, MAX_FFT_SIZE, MIN_FFT_SIZE};
+use crate::spectrum::{
+    self, CascadeBand, DispersionParams, JonswapParams, SpectrumParams, SpreadingParams,
+    dispersion::{WATER_DENSITY, WATER_SURFACE_TENSION},
+};
+
+/// Most cascades an ocean can have.
+pub const MAX_CASCADES: usize = 4;
+
+/// Water depth.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
+pub enum OceanDepth {
+    /// Deep water: waves do not feel the bottom.
+    Deep,
+    /// A flat bottom at this depth, m, in [0.1, 10 000].
+    Finite(f32),
+}
+
+impl OceanDepth {
+    /// Depth in metres, `f64::INFINITY` for deep water.
+    pub fn metres(self) -> f64 {
+        match self {
+            OceanDepth::Deep => f64::INFINITY,
+            OceanDepth::Finite(depth) => f64::from(depth),
+        }
+    }
+}
+
+/// One cascade: a square tile of waves repeated over the ocean, simulating its own band of
+/// wavelengths.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
+#[serde(default)]
+pub struct OceanCascade {
+    /// Side of the tile, m, in [1, 100 000]. Cascades are ordered from the longest tile down.
+    /// The cascade simulates wavelengths from the previous cascade's shortest down to
+    /// `samples_per_wavelength · tile_length / fft_size`.
+    pub tile_length: f32,
+}
+
+impl Default for OceanCascade {
+    fn default() -> Self {
+        Self { tile_length: 250.0 }
+    }
+}
+
+/// Foam from breaking waves: where the Jacobian J of the choppy displacement falls below the
+/// threshold the surface folds over, foam grows there and decays everywhere at a rate per second
+/// (the same at any frame rate).
+#[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
+#[serde(default)]
+pub struct OceanFoamSettings {
+    /// Compute foam at all. Default true. Off drops the Jacobian fields and the foam update.
+    pub enabled: bool,
+    /// Jacobian below which foam forms, dimensionless, in [-1, 2]. Default 0.5 (1 is a flat sea,
+    /// 0 a fold).
+    pub threshold: f32,
+    /// Growth rate, foam coverage per second per unit of `threshold − J`, in [0, 1000].
+    /// Default 8.
+    pub growth: f32,
+    /// Decay rate ζ, 1/s, in [0, 100]: foam is multiplied by e^{−ζ Δt} each step. Default 0.6.
+    pub decay: f32,
+}
+
+impl Default for OceanFoamSettings {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            threshold: 0.5,
+            growth: 8.0,
+            decay: 0.6,
+        }
+    }
+}
+
+/// Every parameter of the wave simulation. Insert it as a resource before or after adding
+/// `OceanPlugin`; change it at any time: what depends on a change is rebuilt, nothing else.
+#[derive(Resource, Clone, Debug, PartialEq, Reflect, Serialize, Deserialize)]
+#[reflect(Resource, Default)]
+#[serde(default)]
+pub struct OceanSettings {
+    /// Gravitational acceleration g, m/s², in [0.1, 100]. Default 9.81.
+    pub gravity: f32,
+    /// Water depth. Default deep water.
+    pub depth: OceanDepth,
+    /// Wind speed U₁₀ at 10 m above the sea, m/s, in [0, 60]. Default 10 (a fresh breeze).
+    pub wind_speed: f32,
+    /// Direction the wind blows toward, degrees, measured from +X toward +Z; any value (wrapped
+    /// to [-180, 180)). Default 0.
+    pub wind_direction: f32,
+    /// Fetch F, the distance over which the wind has blown, m, in [10, 10 000 000]. Default
+    /// 100 000. Beyond gF/U₁₀² ≈ 1.7·10⁴ the sea is fully developed and a longer fetch changes
+    /// nothing.
+    pub fetch: f32,
+    /// JONSWAP peak enhancement γ, in [1, 10]. Default 3.3 (1 is a Pierson–Moskowitz sea).
+    pub peak_enhancement: f32,
+    /// Horvath's swell ξ, in [0, 1]: narrows the spread of long waves. Default 0.
+    pub swell: f32,
+    /// Spread blend, in [0, 1]: 0 spreads waves in every direction, 1 follows Donelan–Banner's
+    /// wind-aligned spread. Default 1.
+    pub spread_blend: f32,
+    /// Short-wave fade length l, m, in [0, 10]: waves are scaled by e^{−k²l²}. Default 0.01.
+    pub short_wave_fade: f32,
+    /// Include surface tension (capillary waves, σ = 0.074 N/m) in the dispersion. Default true.
+    pub capillary_waves: bool,
+    /// Choppiness λ of the horizontal displacement, in [0, 3]; 0 gives pure height waves and
+    /// skips the displacement transforms. Default 1.
+    pub choppiness: f32,
+    /// Random seed of the wave phases. Default 1.
+    pub seed: u32,
+    /// Simulated seconds per real second, in [-10, 10]; 0 freezes the sea. Default 1.
+    pub time_scale: f32,
+    /// Loop period T, s, in [60, 1 000 000]: the ocean repeats exactly after T. Wave frequencies
+    /// are rounded to multiples of 2π/T (error ≤ π/(T ω), 0.5 % for a 10 s wave at the default).
+    /// Default 1000.
+    pub loop_period: f32,
+    /// Texels per side of every cascade (FFT size N): 64, 128, 256, 512 or 1024. Default 256.
+    pub fft_size: u32,
+    /// Texels per wavelength of the shortest wave each cascade simulates, in [2, 16]. Default 4
+    /// (fewer shows grid lines in foam, design-notes §2).
+    pub samples_per_wavelength: f32,
+    /// The cascades, 1 to 4, longest tile first. Default 500 m, 85 m, 13 m.
+    pub cascades: Vec<OceanCascade>,
+    /// Foam.
+    pub foam: OceanFoamSettings,
+}
+
+impl Default for OceanSettings {
+    fn default() -> Self {
+        Self {
+            gravity: 9.81,
+            depth: OceanDepth::Deep,
+            wind_speed: 10.0,
+            wind_direction: 0.0,
+            fetch: 100_000.0,
+            peak_enhancement: 3.3,
+            swell: 0.0,
+            spread_blend: 1.0,
+            short_wave_fade: 0.01,
+            capillary_waves: true,
+            choppiness: 1.0,
+            seed: 1,
+            time_scale: 1.0,
+            loop_period: 1000.0,
+            fft_size: 256,
+            samples_per_wavelength: 4.0,
+            cascades: [500.0, 85.0, 13.0]
+                .map(|tile_length| OceanCascade { tile_length })
+                .to_vec(),
+            foam: OceanFoamSettings::default(),
+        }
+    }
+}
+
+/// A setting that was out of range and was clamped (or reset), naming the field.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OceanSettingsWarning {
+    /// Path of the field, e.g. `wind_speed` or `cascades[2].tile_length`.
+    pub field: String,
+    /// What was wrong and what was done.
+    pub message: String,
+}
+
+impl std::fmt::Display for OceanSettingsWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "OceanSettings.{}: {}", self.field, self.message)
+    }
+}
+
+struct Checker(Vec<OceanSettingsWarning>);
+
+impl Checker {
+    fn warn(&mut self, field: impl Into<String>, message: String) {
+        self.0.push(OceanSettingsWarning {
+            field: field.into(),
+            message,
+        });
+    }
+
+    fn range(&mut self, field: &str, value: &mut f32, min: f32, max: f32, default: f32) {
+        if value.is_nan() {
+            self.warn(
+                field,
+                format!("NaN is not a value; using the default {default}"),
+            );
+            *value = default;
+        } else if *value < min || *value > max {
+            let clamped = value.clamp(min, max);
+            self.warn(
+                field,
+                format!("{value} is outside [{min}, {max}]; clamped to {clamped}"),
+            );
+            *value = clamped;
+        }
+    }
+}
+
+impl OceanSettings {
+    /// Clamps every field into its range and returns one warning per field that was changed.
+    /// Valid settings are left untouched and return no warning.
+    pub fn validate(&mut self) -> Vec<OceanSettingsWarning> {
+        let d = Self::default();
+        let mut c = Checker(Vec::new());
+        c.range("gravity", &mut self.gravity, 0.1, 100.0, d.gravity);
+        if let OceanDepth::Finite(depth) = &mut self.depth {
+            c.range("depth", depth, 0.1, 10_000.0, 100.0);
+        }
+        c.range("wind_speed", &mut self.wind_speed, 0.0, 60.0, d.wind_speed);
+        if !self.wind_direction.is_finite() {
+            c.warn(
+                "wind_direction",
+                format!("{} is not an angle; using 0", self.wind_direction),
+            );
+            self.wind_direction = 0.0;
+        } else if !(-180.0..180.0).contains(&self.wind_direction) {
+            // Wrapping is not clamping: no warning.
+            self.wind_direction = (self.wind_direction + 180.0).rem_euclid(360.0) - 180.0;
+        }
+        c.range("fetch", &mut self.fetch, 10.0, 1e7, d.fetch);
+        c.range(
+            "peak_enhancement",
+            &mut self.peak_enhancement,
+            1.0,
+            10.0,
+            d.peak_enhancement,
+        );
+        c.range("swell", &mut self.swell, 0.0, 1.0, d.swell);
+        c.range(
+            "spread_blend",
+            &mut self.spread_blend,
+            0.0,
+            1.0,
+            d.spread_blend,
+        );
+        c.range(
+            "short_wave_fade",
+            &mut self.short_wave_fade,
+            0.0,
+            10.0,
+            d.short_wave_fade,
+        );
+        c.range("choppiness", &mut self.choppiness, 0.0, 3.0, d.choppiness);
+        c.range(
+            "time_scale",
+            &mut self.time_scale,
+            -10.0,
+            10.0,
+            d.time_scale,
+        );
+        c.range(
+            "loop_period",
+            &mut self.loop_period,
+            60.0,
+            1e6,
+            d.loop_period,
+        );
+        if !FFT_SIZES.contains(&self.fft_size) {
+            let clamped = self
+                .fft_size
+                .clamp(MIN_FFT_SIZE, MAX_FFT_SIZE)
+                .checked_next_power_of_two()
+                .unwrap_or(MAX_FFT_SIZE)
+                .min(MAX_FFT_SIZE);
+            c.warn(
+                "fft_size",
+                format!(
+                    "{} is not one of {FFT_SIZES:?}; using {clamped}",
+                    self.fft_size
+                ),
+            );
+            self.fft_size = clamped;
+        }
+        c.range(
+            "samples_per_wavelength",
+            &mut self.samples_per_wavelength,
+            2.0,
+            16.0,
+            d.samples_per_wavelength,
+        );
+        if self.cascades.is_empty() {
+            c.warn(
+                "cascades",
+                "an ocean needs at least one cascade; using the default three".into(),
+            );
+            self.cascades = d.cascades.clone();
+        } else if self.cascades.len() > MAX_CASCADES {
+            c.warn(
+                "cascades",
+                format!(
+                    "{} cascades, at most {MAX_CASCADES}; dropping the shortest",
+                    self.cascades.len()
+                ),
+            );
+        }
+        for (i, cascade) in self.cascades.iter_mut().enumerate() {
+            c.range(
+                &format!("cascades[{i}].tile_length"),
+                &mut cascade.tile_length,
+                1.0,
+                1e5,
+                OceanCascade::default().tile_length,
+            );
+        }
+        let sorted = self
+            .cascades
+            .windows(2)
+            .all(|pair| pair[0].tile_length > pair[1].tile_length);
+        if !sorted {
+            c.warn(
+                "cascades",
+                "tile lengths must decrease strictly; sorted longest first, duplicates removed"
+                    .into(),
+            );
+            self.cascades
+                .sort_by(|a, b| b.tile_length.total_cmp(&a.tile_length));
+            self.cascades
+                .dedup_by(|a, b| a.tile_length == b.tile_length);
+        }
+        self.cascades.truncate(MAX_CASCADES);
+        let foam = &mut self.foam;
+        c.range(
+            "foam.threshold",
+            &mut foam.threshold,
+            -1.0,
+            2.0,
+            d.foam.threshold,
+        );
+        c.range("foam.growth", &mut foam.growth, 0.0, 1000.0, d.foam.growth);
+        c.range("foam.decay", &mut foam.decay, 0.0, 100.0, d.foam.decay);
+        c.0
+    }
+
+    /// The spectrum these settings describe (assumes validated settings).
+    pub fn spectrum_params(&self) -> SpectrumParams {
+        let gravity = f64::from(self.gravity);
+        SpectrumParams {
+            dispersion: DispersionParams {
+                gravity,
+                depth: self.depth.metres(),
+                surface_tension_over_density: if self.capillary_waves {
+                    WATER_SURFACE_TENSION / WATER_DENSITY
+                } else {
+                    0.0
+                },
+            },
+            jonswap: JonswapParams::from_wind(
+                f64::from(self.wind_speed),
+                f64::from(self.fetch),
+                gravity,
+                f64::from(self.peak_enhancement),
+            ),
+            spreading: SpreadingParams {
+                swell: f64::from(self.swell),
+                spread_blend: f64::from(self.spread_blend),
+            },
+            wind_direction: f64::from(self.wind_direction).to_radians(),
+            short_wave_fade: f64::from(self.short_wave_fade),
+        }
+    }
+
+    /// The wavenumber band of every cascade (assumes validated settings).
+    pub fn cascade_bands(&self) -> Vec<CascadeBand> {
+        let lengths: Vec<f64> = self
+            .cascades
+            .iter()
+            .map(|c| f64::from(c.tile_length))
+            .collect();
+        spectrum::cascade_bands(
+            &lengths,
+            self.fft_size,
+            f64::from(self.samples_per_wavelength),
+        )
+    }
+
+    /// Significant wave height H_s of the simulated (band-limited, discrete) sea, m.
+    pub fn significant_wave_height(&self) -> f64 {
+        let params = self.spectrum_params();
+        let variance: f64 = self
+            .cascade_bands()
+            .iter()
+            .map(|band| spectrum::discrete_variance(&params, band, self.fft_size))
+            .sum();
+        spectrum::significant_wave_height(variance)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        let mut settings = OceanSettings::default();
+        assert!(settings.validate().is_empty());
+        assert_eq!(settings, OceanSettings::default());
+        assert!(spectrum::band_gaps(&settings.cascade_bands()).is_empty());
+    }
+
+    #[test]
+    fn impossible_values_are_clamped_with_one_warning_each() {
+        let mut s = OceanSettings {
+            gravity: -3.0,
+            depth: OceanDepth::Finite(0.0),
+            wind_speed: f32::NAN,
+            wind_direction: 540.0,
+            fetch: 0.0,
+            peak_enhancement: 0.5,
+            choppiness: 7.0,
+            fft_size: 300,
+            cascades: vec![
+                OceanCascade { tile_length: 10.0 },
+                OceanCascade { tile_length: 100.0 },
+            ],
+            ..Default::default()
+        };
+        let warnings = s.validate();
+        let fields: Vec<&str> = warnings.iter().map(|w| w.field.as_str()).collect();
+        assert_eq!(
+            fields,
+            [
+                "gravity",
+                "depth",
+                "wind_speed",
+                "fetch",
+                "peak_enhancement",
+                "choppiness",
+                "fft_size",
+                "cascades"
+            ]
+        );
+        assert_eq!(s.gravity, 0.1);
+        assert_eq!(s.depth, OceanDepth::Finite(0.1));
+        assert_eq!(s.wind_speed, 10.0);
+        assert_eq!(s.wind_direction, -180.0);
+        assert_eq!(s.fft_size, 512);
+        assert_eq!(s.cascades[0].tile_length, 100.0);
+        // Validating again changes nothing and warns about nothing.
+        let again = s.clone();
+        assert!(s.validate().is_empty());
+        assert_eq!(s, again);
+        assert!(
+            warnings[0]
+                .to_string()
+                .starts_with("OceanSettings.gravity: ")
+        );
+    }
+
+    #[test]
+    fn cascade_count_is_bounded() {
+        let mut s = OceanSettings {
+            cascades: Vec::new(),
+            ..Default::default()
+        };
+        s.validate();
+        assert_eq!(s.cascades.len(), 3);
+        s.cascades = (0..6)
+            .map(|i| OceanCascade {
+                tile_length: 1000.0 / (i + 1) as f32,
+            })
+            .collect();
+        assert_eq!(s.validate().len(), 1);
+        assert_eq!(s.cascades.len(), MAX_CASCADES);
+    }
+
+    #[test]
+    fn every_validated_setting_gives_a_finite_sea() {
+        let extremes = [f32::NAN, f32::INFINITY, -f32::INFINITY, -1e30, 0.0, 1e30];
+        for &v in &extremes {
+            let mut s = OceanSettings {
+                gravity: v,
+                depth: OceanDepth::Finite(v),
+                wind_speed: v,
+                fetch: v,
+                peak_enhancement: v,
+                swell: v,
+                spread_blend: v,
+                short_wave_fade: v,
+                choppiness: v,
+                cascades: vec![OceanCascade { tile_length: v }],
+                fft_size: 64,
+                ..Default::default()
+            };
+            s.validate();
+            let hs = s.significant_wave_height();
+            assert!(hs.is_finite() && hs >= 0.0, "value {v}: H_s = {hs}");
+        }
+    }
+
+    #[test]
+    fn moderate_sea_has_a_plausible_wave_height() {
+        // 10 m/s over 100 km: a fetch-limited sea of about 1.4 m significant height
+        // (fully developed it would be ~2.1 m).
+        let hs = OceanSettings::default().significant_wave_height();
+        assert!((1.0..2.2).contains(&hs), "H_s = {hs}");
+    }
+
+    #[test]
+    fn settings_round_trip_through_ron() {
+        let settings = OceanSettings {
+            depth: OceanDepth::Finite(12.5),
+            ..Default::default()
+        };
+        let text = ron::ser::to_string_pretty(&settings, Default::default()).unwrap();
+        let back: OceanSettings = ron::from_str(&text).unwrap();
+        assert_eq!(back, settings);
+        // Missing fields take their defaults.
+        let partial: OceanSettings = ron::from_str("(wind_speed: 20.0)").unwrap();
+        assert_eq!(partial.wind_speed, 20.0);
+        assert_eq!(partial.fft_size, 256);
+    }
+}
