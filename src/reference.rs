@@ -30,7 +30,7 @@ use rustfft::{FftPlanner, num_complex::Complex64};
 
 use crate::spectrum::{
     self, CascadeBand, SpectrumParams,
-    phase::{frequency_index, phase, time_ticks},
+    phase::{frequency_index_table, phase, time_ticks},
 };
 
 /// Index of each packed complex field: real part and imaginary part.
@@ -105,7 +105,8 @@ pub struct ReferenceCascade {
     pub period: f64,
     /// h₀(k⃗), row-major, m.
     pub h0: Vec<Complex64>,
-    /// Quantised frequency index of each bin (ω = n·2π/T).
+    /// Quantised frequency index of each bin (ω = n·2π/T), from
+    /// [`frequency_index_table`] as on the GPU.
     pub frequency_index: Vec<u32>,
 }
 
@@ -151,12 +152,14 @@ impl ReferenceCascade {
         period: f64,
     ) -> Self {
         let h0 = spectrum::initial_spectrum(params, &band, n, seed, cascade);
+        let table = frequency_index_table(&params.dispersion, &band, n, period);
         let mut index = vec![0; (n * n) as usize];
         for j in 0..n {
             for i in 0..n {
-                let k = spectrum::wave_vector(i, j, n, band.tile_length).length();
-                let omega = spectrum::dispersion(k, &params.dispersion);
-                index[(j * n + i) as usize] = frequency_index(omega, period);
+                let (si, sj) = (spectrum::signed_index(i, n), spectrum::signed_index(j, n));
+                let r2 = (si * si + sj * sj) as usize;
+                // Bins beyond the table are outside the band: their h₀ is zero.
+                index[(j * n + i) as usize] = table.get(r2).copied().unwrap_or(0);
             }
         }
         Self {

@@ -12,6 +12,8 @@
 
 use std::f64::consts::TAU;
 
+use super::{CascadeBand, DispersionParams, dispersion};
+
 /// 2³², the number of ticks in one loop period.
 pub const TICKS_PER_PERIOD: f64 = 4_294_967_296.0;
 
@@ -30,6 +32,35 @@ pub fn frequency_index(omega: f64, period: f64) -> u32 {
 /// The quantised angular frequency n·ω₀, rad/s.
 pub fn quantised_omega(omega: f64, period: f64) -> f64 {
     f64::from(frequency_index(omega, period)) * TAU / period
+}
+
+/// Length of a cascade's frequency-index table: one entry per squared integer wavenumber radius
+/// r² = n² + m² of the band, capped at the grid's largest, N²/2.
+pub fn frequency_table_len(band: &CascadeBand, n: u32) -> u32 {
+    let max_r2 = f64::from(n) * f64::from(n) / 2.0;
+    let band_r2 = (band.k_max / band.delta_k()).powi(2).ceil();
+    band_r2.min(max_r2) as u32 + 1
+}
+
+/// The frequency index of every squared integer radius r² = n² + m² of a cascade:
+/// `table[r²] = round(ω(√r² · Δk) · T / 2π)`, computed once in f64.
+///
+/// The GPU looks its indices up in this table instead of evaluating ω in f32, so CPU reference,
+/// CPU wave queries and GPU use the very same integer frequencies: their phases agree exactly at
+/// every time, where an index off by one would drift apart by 2π t/T.
+pub fn frequency_index_table(
+    dispersion_params: &DispersionParams,
+    band: &CascadeBand,
+    n: u32,
+    period: f64,
+) -> Vec<u32> {
+    let dk = band.delta_k();
+    (0..frequency_table_len(band, n))
+        .map(|r2| {
+            let k = f64::from(r2).sqrt() * dk;
+            frequency_index(dispersion(k, dispersion_params), period)
+        })
+        .collect()
 }
 
 /// Simulated time reduced to ticks of the loop period: ⌊frac(t/T) · 2³²⌋. Negative times wrap.
@@ -93,6 +124,22 @@ mod tests {
         // Relative error at most ω₀/(2ω): under 0.5 % for a 10 s wave at T = 1000 s.
         let omega = TAU / 10.0;
         assert!((quantised_omega(omega, period) - omega).abs() / omega <= w0 / (2.0 * omega));
+    }
+
+    #[test]
+    fn table_covers_the_band() {
+        let p = DispersionParams::default();
+        let band = crate::spectrum::cascade_bands(&[100.0], 64, 4.0)[0];
+        let table = frequency_index_table(&p, &band, 64, 1000.0);
+        // k_max / Δk = N / samples_per_wavelength = 16: r² up to 256.
+        assert_eq!(table.len(), 257);
+        let k = 10f64.sqrt() * band.delta_k();
+        assert_eq!(table[10], frequency_index(dispersion(k, &p), 1000.0));
+        let full = CascadeBand {
+            k_max: f64::INFINITY,
+            ..band
+        };
+        assert_eq!(frequency_table_len(&full, 64), 64 * 64 / 2 + 1);
     }
 
     #[test]
