@@ -26,4 +26,24 @@
 pub mod fft;
 pub mod reference;
 pub mod settings;
+pub mod sim;
 pub mod spectrum;
+
+use bevy::prelude::*;
+
+/// Everything most apps need: `use bevy_ocean::prelude::*`.
+pub mod prelude {
+    pub use crate::OceanPlugin;
+    pub use crate::settings::{OceanCascade, OceanDepth, OceanFoamSettings, OceanSettings};
+    pub use crate::sim::{OceanClock, OceanImages};
+}
+
+/// The ocean: adds the GPU wave simulation driven by the [`settings::OceanSettings`] resource
+/// (inserted with defaults if absent), writing the textures of [`sim::OceanImages`].
+pub struct OceanPlugin;
+
+impl Plugin for OceanPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_plugins(sim::OceanSimulationPlugin);
+    }
+}

@@ -268,6 +268,19 @@ impl GpuApp {
         }
     }
 
+    /// Steps until `ready` holds (checked after each step), at most `max_frames` frames: for
+    /// what becomes ready asynchronously, such as shaders loaded by the asset server. Panics,
+    /// naming `what`, when it never does.
+    pub fn step_until(&mut self, what: &str, max_frames: u32, ready: impl Fn(&GpuApp) -> bool) {
+        for _ in 0..max_frames {
+            self.step(1);
+            if ready(self) {
+                return;
+            }
+        }
+        panic!("{what}: not ready after {max_frames} frames");
+    }
+
     fn wait_idle(&self) {
         self.render_world()
             .resource::<RenderDevice>()

@@ -1,0 +1,68 @@
+// Assembly pass: the textures materials sample, and foam, from the transformed fields.
+//
+// Reads the four packed fields of texel (x, z) of cascade c (fft.wgsl) and writes mip 0 of
+// three 2D-array textures, layer c, rgba32float (FULL_PRECISION) or rgba16float (layout
+// documented on `OceanImages`):
+// - displacement: (λ D_x, h, λ D_z, λ ∂D_x/∂z), m;
+// - derivatives:  (∂h/∂x, ∂h/∂z, λ ∂D_x/∂x, λ ∂D_z/∂z);
+// - foam:         (foam coverage in [0, 1], Jacobian J, 0, 0).
+// J = (1 + λ ∂D_x/∂x)(1 + λ ∂D_z/∂z) − (λ ∂D_x/∂z)² (design-notes §1). Foam persists in
+// `foam_state` and follows foam ← foam · e^{−ζΔt} + growth · Δt · max(0, threshold − J),
+// clamped to [0, 1]: per second, not per frame.
+
+#import bevy_ocean::types::{OceanSpectrumParams, OceanFrame, N, fft_index, texel_index}
+
+@group(0) @binding(0) var<uniform> params: OceanSpectrumParams;
+@group(0) @binding(1) var<uniform> frame: OceanFrame;
+@group(0) @binding(2) var<storage, read> fields: array<vec2<f32>>;
+@group(0) @binding(3) var<storage, read_write> foam_state: array<f32>;
+#ifdef FULL_PRECISION
+@group(0) @binding(4) var displacement: texture_storage_2d_array<rgba32float, write>;
+#else
+@group(0) @binding(4) var displacement: texture_storage_2d_array<rgba16float, write>;
+#endif
+#ifdef FULL_PRECISION
+@group(0) @binding(5) var derivatives: texture_storage_2d_array<rgba32float, write>;
+#else
+@group(0) @binding(5) var derivatives: texture_storage_2d_array<rgba16float, write>;
+#endif
+#ifdef FULL_PRECISION
+@group(0) @binding(6) var foam: texture_storage_2d_array<rgba32float, write>;
+#else
+@group(0) @binding(6) var foam: texture_storage_2d_array<rgba16float, write>;
+#endif
+
+@compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= N || id.y >= N || id.z >= params.cascade_count {
+        return;
+    }
+    let c = id.z;
+    let lambda = frame.choppiness;
+    // Fields that were not transformed this step are zero (e.g. no displacement at λ = 0).
+    var packed = array<vec2<f32>, 4>(vec2(0.0), vec2(0.0), vec2(0.0), vec2(0.0));
+    for (var f = 0u; f < frame.field_count; f++) {
+        packed[f] = fields[fft_index(c, f, id.x, id.y)];
+    }
+    let height = packed[0].x;
+    let dx_dz = lambda * packed[0].y;
+    let slope = packed[1];
+    let displacement_xz = lambda * packed[2];
+    let dx_dx = lambda * packed[3].x;
+    let dz_dz = lambda * packed[3].y;
+    let jacobian = (1.0 + dx_dx) * (1.0 + dz_dz) - dx_dz * dx_dz;
+
+    var coverage = 0.0;
+    if frame.foam_enabled != 0u {
+        let at = texel_index(c, id.x, id.y);
+        let grown = frame.foam_growth * max(0.0, frame.foam_threshold - jacobian);
+        coverage = clamp(foam_state[at] * frame.foam_decay + grown, 0.0, 1.0);
+        foam_state[at] = coverage;
+    }
+
+    let texel = vec2<i32>(id.xy);
+    let layer = i32(c);
+    textureStore(displacement, texel, layer, vec4(displacement_xz.x, height, displacement_xz.y, dx_dz));
+    textureStore(derivatives, texel, layer, vec4(slope, dx_dx, dz_dz));
+    textureStore(foam, texel, layer, vec4(coverage, jacobian, 0.0, 0.0));
+}

@@ -1,0 +1,169 @@
+// FFT pass: the spatial fields of every cascade, by a 2D inverse FFT of the evolved spectrum.
+//
+// Two entry points, one dispatch each, one workgroup per line of one cascade:
+// - `fft_rows` (dispatch N × cascades): evolves the spectrum of its row in registers,
+//   ĥ(k⃗, t) = h₀(k⃗) e^{−iφ} + conj(h₀(−k⃗)) e^{iφ}, φ exact from integer ticks (see
+//   src/spectrum/phase.rs), builds each packed field A + iB, transforms along x and writes
+//   `fields[fft_index(c, f, x, row)]`;
+// - `fft_columns` (dispatch N × cascades): transforms every packed field along z in place.
+//
+// Packed fields f (src/reference.rs, PACKED_FIELDS): 0 = h + i ∂D_x/∂z, 1 = ∂h/∂x + i ∂h/∂z,
+// 2 = D_x + i D_z, 3 = ∂D_x/∂x + i ∂D_z/∂z. Only the first `frame.field_count` are computed.
+//
+// The transform is the radix-2 Stockham autosort FFT of src/fft.rs (`stockham_inverse`, its CPU
+// mirror), in two ping-pong lines of workgroup memory, with f64-derived twiddles e^{+2πi m/N}.
+
+#import bevy_ocean::types::{
+    OceanSpectrumParams, OceanFrame, N, HALF_N, TAU, signed_index, fft_index, texel_index,
+    complex_mul,
+}
+
+@group(0) @binding(0) var<uniform> params: OceanSpectrumParams;
+@group(0) @binding(1) var<uniform> frame: OceanFrame;
+@group(0) @binding(2) var<storage, read> h0: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> frequency_index: array<u32>;
+@group(0) @binding(4) var<storage, read> twiddles: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read_write> fields: array<vec2<f32>>;
+
+const WORKGROUP: u32 = #{FFT_WORKGROUP_SIZE}u;
+const LOG2_N: u32 = #{LOG2_FFT_SIZE}u;
+// Elements of a line each invocation owns.
+const PER_INVOCATION: u32 = #{FFT_SIZE}u / #{FFT_WORKGROUP_SIZE}u;
+// 2π / 2³²: a phase in signed 32-bit turns to radians.
+const TURN_TO_RADIANS: f32 = 1.4629180792671596e-9;
+
+var<workgroup> line_a: array<vec2<f32>, #{FFT_SIZE}>;
+var<workgroup> line_b: array<vec2<f32>, #{FFT_SIZE}>;
+
+// Inverse FFT of `line_a`; the result is in `line_a` when log₂N is even, else in `line_b`.
+fn transform_line(local: u32) {
+    for (var stage = 0u; stage < LOG2_N; stage++) {
+        let p = 1u << stage;
+        let even = (stage & 1u) == 0u;
+        for (var t = local; t < HALF_N; t += WORKGROUP) {
+            let k = t & (p - 1u);
+            let w = twiddles[k * (HALF_N >> stage)];
+            var a: vec2<f32>;
+            var b: vec2<f32>;
+            if even {
+                a = line_a[t];
+                b = line_a[t + HALF_N];
+            } else {
+                a = line_b[t];
+                b = line_b[t + HALF_N];
+            }
+            b = complex_mul(b, w);
+            let out = 2u * t - k;
+            if even {
+                line_b[out] = a + b;
+                line_b[out + p] = a - b;
+            } else {
+                line_a[out] = a + b;
+                line_a[out + p] = a - b;
+            }
+        }
+        workgroupBarrier();
+    }
+}
+
+fn result(i: u32) -> vec2<f32> {
+    if (LOG2_N & 1u) == 0u {
+        return line_a[i];
+    }
+    return line_b[i];
+}
+
+// The packed spectrum of field f at wave vector k from ĥ.
+fn packed_field(f: u32, h: vec2<f32>, k: vec2<f32>) -> vec2<f32> {
+    let k_len = length(k);
+    let inv_k = select(0.0, 1.0 / k_len, k_len > 0.0);
+    // i·z = (−z.y, z.x)
+    let ih = vec2(-h.y, h.x);
+    switch f {
+        case 0u: {
+            // h + i(−k_x k_z / k) ĥ
+            return h + ih * (-k.x * k.y * inv_k);
+        }
+        case 1u: {
+            // i k_x ĥ + i (i k_z ĥ) = i k_x ĥ − k_z ĥ
+            return ih * k.x - h * k.y;
+        }
+        case 2u: {
+            // i (k_x/k) ĥ − (k_z/k) ĥ
+            return (ih * k.x - h * k.y) * inv_k;
+        }
+        default: {
+            // (−k_x²/k) ĥ + i (−k_z²/k) ĥ
+            return h * (-k.x * k.x * inv_k) + ih * (-k.y * k.y * inv_k);
+        }
+    }
+}
+
+@compute @workgroup_size(#{FFT_WORKGROUP_SIZE}, 1, 1)
+fn fft_rows(
+    @builtin(workgroup_id) group: vec3<u32>,
+    @builtin(local_invocation_id) local_id: vec3<u32>,
+) {
+    let row = group.x;
+    let c = group.y;
+    let local = local_id.x;
+    let cascade = params.cascades[c];
+    let m = signed_index(row);
+
+    // Evolve the invocation's bins once; keep ĥ and k⃗ in registers for every field.
+    var h: array<vec2<f32>, PER_INVOCATION>;
+    var k: array<vec2<f32>, PER_INVOCATION>;
+    for (var e = 0u; e < PER_INVOCATION; e++) {
+        let x = local + e * WORKGROUP;
+        let n = signed_index(x);
+        let r2 = u32(n * n + m * m);
+        var index = 0u;
+        if r2 < params.frequency_table_len {
+            index = frequency_index[c * params.frequency_table_len + r2];
+        }
+        let phase = f32(bitcast<i32>(index * frame.ticks)) * TURN_TO_RADIANS;
+        let rotation = vec2(cos(phase), sin(phase));
+        let spectrum = h0[texel_index(c, x, row)];
+        // h₀ e^{−iφ} + conj(h₀(−k)) e^{iφ}
+        h[e] = complex_mul(spectrum.xy, vec2(rotation.x, -rotation.y))
+            + complex_mul(spectrum.zw, rotation);
+        k[e] = vec2(f32(n), f32(m)) * cascade.delta_k;
+    }
+
+    for (var f = 0u; f < frame.field_count; f++) {
+        for (var e = 0u; e < PER_INVOCATION; e++) {
+            line_a[local + e * WORKGROUP] = packed_field(f, h[e], k[e]);
+        }
+        workgroupBarrier();
+        transform_line(local);
+        for (var e = 0u; e < PER_INVOCATION; e++) {
+            let x = local + e * WORKGROUP;
+            fields[fft_index(c, f, x, row)] = result(x);
+        }
+        // line_a is refilled by the next field only after every invocation read its result.
+        workgroupBarrier();
+    }
+}
+
+@compute @workgroup_size(#{FFT_WORKGROUP_SIZE}, 1, 1)
+fn fft_columns(
+    @builtin(workgroup_id) group: vec3<u32>,
+    @builtin(local_invocation_id) local_id: vec3<u32>,
+) {
+    let column = group.x;
+    let c = group.y;
+    let local = local_id.x;
+    for (var f = 0u; f < frame.field_count; f++) {
+        for (var e = 0u; e < PER_INVOCATION; e++) {
+            let y = local + e * WORKGROUP;
+            line_a[y] = fields[fft_index(c, f, column, y)];
+        }
+        workgroupBarrier();
+        transform_line(local);
+        for (var e = 0u; e < PER_INVOCATION; e++) {
+            let y = local + e * WORKGROUP;
+            fields[fft_index(c, f, column, y)] = result(y);
+        }
+        workgroupBarrier();
+    }
+}

@@ -1,0 +1,364 @@
+//! The GPU wave simulation (design §1.2.4–1.2.5; Tessendorf 2004).
+//!
+//! Takes [`OceanSettings`] and the simulated time of [`OceanClock`] and produces, every frame,
+//! the textures of [`OceanImages`]: per cascade (one array layer each) the choppy displacement,
+//! the slopes and displacement derivatives, the Jacobian and the foam coverage, with mips.
+//!
+//! Passes, each a system in the `RenderGraph` schedule before `camera_driver` (`passes.rs`),
+//! one WGSL file each:
+//! 1. `initial_spectrum.wgsl`: h₀(k⃗) of every bin, only when a setting it depends on changes;
+//! 2. `fft.wgsl`, `fft_rows`: the evolved spectrum with exact phases, packed into four complex
+//!    fields and transformed along x, one workgroup per row (evolution fused into the load);
+//! 3. `fft.wgsl`, `fft_columns`: the transform along z, one workgroup per column;
+//! 4. `assemble.wgsl`: the output textures, the Jacobian and the foam update;
+//! 5. `mips.wgsl`: one dispatch per mip level.
+//!
+//! Buffers, pipelines and bind groups are created by prepare systems (`resources.rs`); the pass
+//! system only records commands. The CPU reference of every pass is [`crate::reference`].
+
+mod passes;
+mod resources;
+
+use bevy::{
+    asset::{RenderAssetUsages, embedded_asset},
+    core_pipeline::schedule::camera_driver,
+    image::{ImageAddressMode, ImageFilterMode, ImageSampler, ImageSamplerDescriptor},
+    prelude::*,
+    render::{
+        Extract, ExtractSchedule, GpuResourceAppExt, Render, RenderApp, RenderSystems,
+        render_resource::{
+            DownlevelFlags, Extent3d, SpecializedComputePipelines, TextureDimension, TextureFormat,
+            TextureUsages, TextureViewDescriptor, TextureViewDimension, WgpuFeatures,
+        },
+        renderer::{RenderAdapter, RenderDevice, RenderGraph},
+    },
+    shader::load_shader_library,
+};
+
+pub use resources::{
+    GpuOceanCascade, GpuOceanFrame, GpuOceanSpectrumParams, OceanBindGroups, OceanBuffers,
+    OceanPipelineIds,
+};
+
+use crate::{
+    fft::{MAX_FFT_SIZE, workgroup_size, workgroup_storage_bytes},
+    settings::OceanSettings,
+};
+
+/// Precision of the simulation's output textures.
+///
+/// Chosen when the plugin starts: [`Full`](Self::Full) where the device can filter 32-bit float
+/// textures (`FLOAT32_FILTERABLE`: desktop GPUs, lavapipe), else [`Half`](Self::Half). Insert
+/// the resource before adding the plugin to choose yourself (e.g. `Half` to halve the
+/// simulation's memory traffic on a low-end GPU).
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
+#[reflect(Resource)]
+pub enum OceanTexturePrecision {
+    /// `Rgba32Float`: the fields as the f32 FFT computed them (relative error ~10⁻⁶).
+    Full,
+    /// `Rgba16Float`: filterable everywhere; relative error ~4·10⁻⁴ (11-bit mantissa).
+    Half,
+}
+
+impl OceanTexturePrecision {
+    /// The texture format of this precision.
+    pub fn format(self) -> TextureFormat {
+        match self {
+            OceanTexturePrecision::Full => TextureFormat::Rgba32Float,
+            OceanTexturePrecision::Half => TextureFormat::Rgba16Float,
+        }
+    }
+}
+
+/// The textures the simulation writes every frame, each a 2D array with one layer per cascade,
+/// `fft_size`² texels per layer, a full mip chain, in the format of [`OceanTexturePrecision`];
+/// a texel (x, z)
+/// of cascade i covers world position `(x, z) · L_i / N` (repeating). Materials sample them at
+/// `world_xz / L_i` with a linear, repeating sampler.
+///
+/// | texture | r | g | b | a |
+/// | --- | --- | --- | --- | --- |
+/// | `displacement` | λ D_x (m) | h (m) | λ D_z (m) | λ ∂D_x/∂z |
+/// | `derivatives` | ∂h/∂x | ∂h/∂z | λ ∂D_x/∂x | λ ∂D_z/∂z |
+/// | `foam` | foam coverage, 0..1 | Jacobian J | 0 | 0 |
+///
+/// The surface point above texel x⃗ is `x⃗ + (λD_x, h, λD_z)`; its tangents are
+/// `(1 + λ∂D_x/∂x, ∂h/∂x, λ∂D_x/∂z)` and `(λ∂D_x/∂z, ∂h/∂z, 1 + λ∂D_z/∂z)`.
+/// Replaced (new handles) when the FFT size or the cascade count changes.
+#[derive(Resource, Clone, Debug, Reflect)]
+#[reflect(Resource)]
+pub struct OceanImages {
+    /// Choppy displacement and height.
+    pub displacement: Handle<Image>,
+    /// Slopes and displacement derivatives.
+    pub derivatives: Handle<Image>,
+    /// Foam coverage and Jacobian.
+    pub foam: Handle<Image>,
+    /// Texels per side (the FFT size N).
+    pub fft_size: u32,
+    /// Array layers (cascades).
+    pub cascades: u32,
+    /// Their format.
+    pub format: TextureFormat,
+}
+
+/// Simulated time of the ocean, advanced every frame by `Time::delta × time_scale`.
+///
+/// Set `seconds` to jump to any time: the ocean is exactly periodic in the loop period, so any
+/// time, also days ahead, gives the exact sea.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(Resource, Default)]
+pub struct OceanClock {
+    /// Simulated time, s.
+    pub seconds: f64,
+    /// Simulated time of the last step, s (negative when time runs backward).
+    pub delta: f64,
+}
+
+/// System sets of the simulation in the main world's `PostUpdate`.
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub enum OceanSystems {
+    /// Validates settings, advances the clock, replaces the textures when their size changes.
+    Simulate,
+}
+
+/// The render world's copy of what the simulation needs this frame.
+#[derive(Resource, Clone, Debug)]
+pub struct ExtractedOcean {
+    /// Validated settings.
+    pub settings: OceanSettings,
+    /// The clock.
+    pub clock: OceanClock,
+    /// The output textures.
+    pub images: OceanImages,
+}
+
+/// Runs the wave simulation on the GPU. Added by [`crate::OceanPlugin`].
+pub struct OceanSimulationPlugin;
+
+impl Plugin for OceanSimulationPlugin {
+    fn build(&self, app: &mut App) {
+        load_shader_library!(app, "types.wgsl");
+        load_shader_library!(app, "spectrum.wgsl");
+        embedded_asset!(app, "initial_spectrum.wgsl");
+        embedded_asset!(app, "fft.wgsl");
+        embedded_asset!(app, "assemble.wgsl");
+        embedded_asset!(app, "mips.wgsl");
+
+        app.init_resource::<OceanSettings>()
+            .init_resource::<OceanClock>()
+            .register_type::<OceanSettings>()
+            .register_type::<OceanClock>()
+            .register_type::<OceanImages>()
+            .register_type::<OceanTexturePrecision>()
+            .add_systems(
+                PostUpdate,
+                (
+                    validate_ocean_settings,
+                    advance_ocean_clock,
+                    update_ocean_images,
+                )
+                    .chain()
+                    .in_set(OceanSystems::Simulate),
+            );
+
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app.add_systems(ExtractSchedule, extract_ocean);
+    }
+
+    fn finish(&self, app: &mut App) {
+        let precision = match app.world().get_resource::<OceanTexturePrecision>() {
+            Some(chosen) => *chosen,
+            None => {
+                let filterable = app
+                    .world()
+                    .get_resource::<RenderDevice>()
+                    .is_some_and(|d| d.features().contains(WgpuFeatures::FLOAT32_FILTERABLE));
+                if !filterable {
+                    info!(
+                        "bevy_ocean: no FLOAT32_FILTERABLE; simulation textures in half precision"
+                    );
+                }
+                if filterable {
+                    OceanTexturePrecision::Full
+                } else {
+                    OceanTexturePrecision::Half
+                }
+            }
+        };
+        app.insert_resource(precision);
+        // The textures exist from the first frame on, for materials built at startup.
+        app.world_mut()
+            .run_system_cached(validate_ocean_settings)
+            .ok();
+        app.world_mut().run_system_cached(update_ocean_images).ok();
+
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        if let Err(reason) = check_device_support(render_app.world(), precision) {
+            warn!("bevy_ocean: the wave simulation is disabled: {reason}");
+            return;
+        }
+        render_app
+            .insert_resource(precision)
+            .init_gpu_resource::<resources::OceanPipelines>()
+            .init_resource::<SpecializedComputePipelines<resources::OceanPipelines>>()
+            .add_systems(
+                Render,
+                (
+                    resources::queue_ocean_pipelines.in_set(RenderSystems::Queue),
+                    resources::prepare_ocean_buffers.in_set(RenderSystems::PrepareResources),
+                    resources::prepare_ocean_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+                ),
+            )
+            .add_systems(RenderGraph, passes::ocean_simulation.before(camera_driver));
+    }
+}
+
+/// What the simulation needs of the device: compute shaders, storage textures of its format, and
+/// the FFT kernel's workgroup memory and invocations at the largest FFT size. WebGPU's default
+/// limits suffice (16 KiB, 256 invocations, 4 storage textures, 6 storage buffers).
+fn check_device_support(
+    render_world: &World,
+    precision: OceanTexturePrecision,
+) -> Result<(), String> {
+    let adapter = render_world.resource::<RenderAdapter>();
+    if !adapter
+        .get_downlevel_capabilities()
+        .flags
+        .contains(DownlevelFlags::COMPUTE_SHADERS)
+    {
+        return Err("the GPU has no compute shaders".into());
+    }
+    let format = precision.format();
+    if !adapter
+        .get_texture_format_features(format)
+        .allowed_usages
+        .contains(TextureUsages::STORAGE_BINDING)
+    {
+        return Err(format!("{format:?} cannot be a storage texture"));
+    }
+    let limits = render_world.resource::<RenderDevice>().limits();
+    let needed_storage = workgroup_storage_bytes(MAX_FFT_SIZE);
+    let needed_invocations = workgroup_size(MAX_FFT_SIZE);
+    if limits.max_compute_workgroup_storage_size < needed_storage
+        || limits.max_compute_invocations_per_workgroup < needed_invocations
+        || limits.max_storage_textures_per_shader_stage < 3
+        || limits.max_storage_buffers_per_shader_stage < 4
+    {
+        return Err(format!(
+            "device limits too low: workgroup storage {} B (needs {needed_storage}), \
+             invocations {} (needs {needed_invocations}), storage textures per stage {} \
+             (needs 3), storage buffers per stage {} (needs 4)",
+            limits.max_compute_workgroup_storage_size,
+            limits.max_compute_invocations_per_workgroup,
+            limits.max_storage_textures_per_shader_stage,
+            limits.max_storage_buffers_per_shader_stage,
+        ));
+    }
+    Ok(())
+}
+
+/// Clamps impossible settings in place (one `warn!` per field) whenever they change.
+pub fn validate_ocean_settings(mut settings: ResMut<OceanSettings>) {
+    if !settings.is_changed() {
+        return;
+    }
+    // Writing the clamped values back must not count as a new change.
+    for warning in settings.bypass_change_detection().validate() {
+        warn!("{warning}");
+    }
+}
+
+/// Advances the simulated time by the frame's delta times the time scale.
+pub fn advance_ocean_clock(
+    time: Res<Time>,
+    settings: Res<OceanSettings>,
+    mut clock: ResMut<OceanClock>,
+) {
+    let delta = time.delta_secs_f64() * f64::from(settings.time_scale);
+    clock.delta = delta;
+    clock.seconds += delta;
+}
+
+/// Creates the output textures, and replaces them when the FFT size or the cascade count
+/// changes (allocation happens only then).
+pub fn update_ocean_images(
+    mut commands: Commands,
+    settings: Res<OceanSettings>,
+    precision: Res<OceanTexturePrecision>,
+    images: Option<Res<OceanImages>>,
+    mut assets: ResMut<Assets<Image>>,
+) {
+    let n = settings.fft_size;
+    let cascades = settings.cascades.len() as u32;
+    let format = precision.format();
+    if images
+        .as_ref()
+        .is_some_and(|i| i.fft_size == n && i.cascades == cascades && i.format == format)
+    {
+        return;
+    }
+    let mut image = |label| assets.add(simulation_image(n, cascades, format, label));
+    commands.insert_resource(OceanImages {
+        displacement: image("ocean_displacement"),
+        derivatives: image("ocean_derivatives"),
+        foam: image("ocean_foam"),
+        fft_size: n,
+        cascades,
+        format,
+    });
+}
+
+fn simulation_image(n: u32, layers: u32, format: TextureFormat, label: &'static str) -> Image {
+    let mut image = Image::new_uninit(
+        Extent3d {
+            width: n,
+            height: n,
+            depth_or_array_layers: layers,
+        },
+        TextureDimension::D2,
+        format,
+        RenderAssetUsages::RENDER_WORLD,
+    );
+    image.texture_descriptor.label = Some(label);
+    image.texture_descriptor.mip_level_count = n.ilog2() + 1;
+    image.texture_descriptor.usage =
+        TextureUsages::TEXTURE_BINDING | TextureUsages::STORAGE_BINDING | TextureUsages::COPY_SRC;
+    image.texture_view_descriptor = Some(TextureViewDescriptor {
+        label: Some(label),
+        dimension: Some(TextureViewDimension::D2Array),
+        ..default()
+    });
+    image.sampler = ImageSampler::Descriptor(ImageSamplerDescriptor {
+        label: Some(label.into()),
+        address_mode_u: ImageAddressMode::Repeat,
+        address_mode_v: ImageAddressMode::Repeat,
+        mag_filter: ImageFilterMode::Linear,
+        min_filter: ImageFilterMode::Linear,
+        mipmap_filter: ImageFilterMode::Linear,
+        anisotropy_clamp: 8,
+        ..default()
+    });
+    image
+}
+
+/// Copies settings, clock and texture handles into the render world every frame.
+pub fn extract_ocean(
+    mut commands: Commands,
+    settings: Extract<Res<OceanSettings>>,
+    clock: Extract<Res<OceanClock>>,
+    images: Extract<Option<Res<OceanImages>>>,
+) {
+    let Some(images) = images.as_ref() else {
+        return;
+    };
+    commands.insert_resource(ExtractedOcean {
+        settings: settings.clone(),
+        clock: **clock,
+        images: (**images).clone(),
+    });
+}

@@ -1,0 +1,75 @@
+//! The simulation's pass system: records the dispatches, allocates nothing.
+
+use bevy::{
+    prelude::*,
+    render::{
+        render_resource::{ComputePassDescriptor, PipelineCache},
+        renderer::RenderContext,
+    },
+};
+
+use super::resources::{OceanBindGroups, OceanBuffers, OceanPipelineIds, TEXEL_WORKGROUP_SIZE};
+
+/// Initial spectrum (when pending), FFT rows, FFT columns, assembly and mips, in one compute
+/// pass; wgpu orders the dispatches by their storage dependencies.
+pub fn ocean_simulation(
+    mut ctx: RenderContext,
+    ids: Option<Res<OceanPipelineIds>>,
+    buffers: Option<Res<OceanBuffers>>,
+    bind_groups: Option<Res<OceanBindGroups>>,
+    cache: Res<PipelineCache>,
+) {
+    let (Some(ids), Some(buffers), Some(bind_groups)) = (ids, buffers, bind_groups) else {
+        return;
+    };
+    if ids.fft_size != buffers.fft_size || bind_groups.fft_size != buffers.fft_size {
+        return;
+    }
+    let (Some(initial_spectrum), Some(fft_rows), Some(fft_columns), Some(assemble), Some(mips)) = (
+        cache.get_compute_pipeline(ids.initial_spectrum),
+        cache.get_compute_pipeline(ids.fft_rows),
+        cache.get_compute_pipeline(ids.fft_columns),
+        cache.get_compute_pipeline(ids.assemble),
+        cache.get_compute_pipeline(ids.mips),
+    ) else {
+        return;
+    };
+    // The spectrum has never been computed for these buffers: nothing to transform yet.
+    if buffers.spectrum_pending {
+        return;
+    }
+
+    let n = buffers.fft_size;
+    let cascades = buffers.cascades;
+    let texel_groups = n.div_ceil(TEXEL_WORKGROUP_SIZE);
+
+    let mut pass = ctx
+        .command_encoder()
+        .begin_compute_pass(&ComputePassDescriptor {
+            label: Some("ocean_simulation"),
+            timestamp_writes: None,
+        });
+
+    if buffers.run_initial_spectrum {
+        pass.set_pipeline(initial_spectrum);
+        pass.set_bind_group(0, &bind_groups.initial_spectrum, &[]);
+        pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
+    }
+
+    pass.set_bind_group(0, &bind_groups.fft, &[]);
+    pass.set_pipeline(fft_rows);
+    pass.dispatch_workgroups(n, cascades, 1);
+    pass.set_pipeline(fft_columns);
+    pass.dispatch_workgroups(n, cascades, 1);
+
+    pass.set_pipeline(assemble);
+    pass.set_bind_group(0, &bind_groups.assemble, &[]);
+    pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
+
+    pass.set_pipeline(mips);
+    for (group, size) in &bind_groups.mips {
+        let groups = size.div_ceil(TEXEL_WORKGROUP_SIZE);
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups(groups, groups, cascades);
+    }
+}

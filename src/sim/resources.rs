@@ -1,0 +1,697 @@
+//! GPU resources of the simulation: uniforms, buffers, pipelines, bind groups, and the prepare
+//! systems that create them. Allocation happens here and only when a size changes.
+
+use bevy::{
+    asset::load_embedded_asset,
+    prelude::*,
+    render::{
+        render_asset::RenderAssets,
+        render_resource::{
+            binding_types::{
+                storage_buffer_read_only_sized, storage_buffer_sized, texture_2d_array,
+                texture_storage_2d_array, uniform_buffer,
+            },
+            *,
+        },
+        renderer::{RenderDevice, RenderQueue},
+        texture::GpuImage,
+    },
+    shader::ShaderDefVal,
+};
+
+use super::{ExtractedOcean, OceanTexturePrecision};
+use crate::{
+    fft::{twiddles, workgroup_size},
+    settings::{MAX_CASCADES, OceanSettings},
+    spectrum::{
+        noise::SECOND_UNIFORM_SALT,
+        phase::{frequency_index_table, frequency_table_len, time_ticks},
+    },
+};
+
+/// Edge of the 2D workgroups of the per-texel passes (initial spectrum, assembly, mips).
+pub const TEXEL_WORKGROUP_SIZE: u32 = 8;
+
+/// One cascade as the shaders see it (`OceanCascade` in `types.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuOceanCascade {
+    /// Tile side, m.
+    pub tile_length: f32,
+    /// Band start, rad/m.
+    pub k_min: f32,
+    /// Band end, rad/m.
+    pub k_max: f32,
+    /// Wavenumber spacing 2π/L, rad/m.
+    pub delta_k: f32,
+}
+
+/// Everything the initial spectrum depends on (`OceanSpectrumParams` in `types.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuOceanSpectrumParams {
+    /// Cascades; entries past `cascade_count` are zero.
+    pub cascades: [GpuOceanCascade; MAX_CASCADES],
+    /// m/s².
+    pub gravity: f32,
+    /// m; negative for deep water.
+    pub depth: f32,
+    /// σ/ρ, m³/s².
+    pub surface_tension_over_density: f32,
+    /// JONSWAP α.
+    pub alpha: f32,
+    /// JONSWAP ω_p, rad/s; 0 for a calm.
+    pub peak_omega: f32,
+    /// JONSWAP γ.
+    pub gamma: f32,
+    /// Horvath's ξ.
+    pub swell: f32,
+    /// Spread blend.
+    pub spread_blend: f32,
+    /// rad.
+    pub wind_direction: f32,
+    /// m.
+    pub short_wave_fade: f32,
+    /// Seed of the wave phases.
+    pub seed: u32,
+    /// Number of cascades.
+    pub cascade_count: u32,
+    /// Entries per cascade of the frequency-index table.
+    pub frequency_table_len: u32,
+}
+
+impl GpuOceanSpectrumParams {
+    /// The shader view of validated settings.
+    pub fn from_settings(settings: &OceanSettings) -> Self {
+        let p = settings.spectrum_params();
+        let bands = settings.cascade_bands();
+        let mut cascades = [GpuOceanCascade::default(); MAX_CASCADES];
+        for (gpu, band) in cascades.iter_mut().zip(&bands) {
+            *gpu = GpuOceanCascade {
+                tile_length: band.tile_length as f32,
+                k_min: band.k_min as f32,
+                k_max: band.k_max as f32,
+                delta_k: band.delta_k() as f32,
+            };
+        }
+        let frequency_table_len = bands
+            .iter()
+            .map(|band| frequency_table_len(band, settings.fft_size))
+            .max()
+            .unwrap_or(1);
+        Self {
+            cascades,
+            gravity: p.dispersion.gravity as f32,
+            depth: if p.dispersion.depth.is_finite() {
+                p.dispersion.depth as f32
+            } else {
+                -1.0
+            },
+            surface_tension_over_density: p.dispersion.surface_tension_over_density as f32,
+            alpha: p.jonswap.alpha as f32,
+            peak_omega: if p.jonswap.peak_omega.is_finite() {
+                p.jonswap.peak_omega as f32
+            } else {
+                0.0
+            },
+            gamma: p.jonswap.gamma as f32,
+            swell: p.spreading.swell as f32,
+            spread_blend: p.spreading.spread_blend as f32,
+            wind_direction: p.wind_direction as f32,
+            short_wave_fade: p.short_wave_fade as f32,
+            seed: settings.seed,
+            cascade_count: bands.len() as u32,
+            frequency_table_len,
+        }
+    }
+}
+
+/// Per-step values (`OceanFrame` in `types.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuOceanFrame {
+    /// ⌊frac(t/T)·2³²⌋.
+    pub ticks: u32,
+    /// Simulated seconds of this step (≥ 0; time running backward does not grow foam).
+    pub delta_time: f32,
+    /// λ.
+    pub choppiness: f32,
+    /// Jacobian below which foam grows.
+    pub foam_threshold: f32,
+    /// Growth rate × Δt.
+    pub foam_growth: f32,
+    /// e^{−ζΔt}.
+    pub foam_decay: f32,
+    /// 1 when foam is simulated.
+    pub foam_enabled: u32,
+    /// Packed complex fields the FFT computes, 1..=4.
+    pub field_count: u32,
+}
+
+impl GpuOceanFrame {
+    /// The frame values of validated settings at simulated time `seconds`, after a step `delta`.
+    pub fn new(settings: &OceanSettings, seconds: f64, delta: f64) -> Self {
+        let dt = delta.abs();
+        let foam = &settings.foam;
+        Self {
+            ticks: time_ticks(seconds, f64::from(settings.loop_period)),
+            delta_time: dt as f32,
+            choppiness: settings.choppiness,
+            foam_threshold: foam.threshold,
+            foam_growth: (f64::from(foam.growth) * dt) as f32,
+            foam_decay: (-f64::from(foam.decay) * dt).exp() as f32,
+            foam_enabled: u32::from(foam.enabled),
+            field_count: 4,
+        }
+    }
+}
+
+/// The passes, for pipeline specialisation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OceanPass {
+    /// `initial_spectrum.wgsl`.
+    InitialSpectrum,
+    /// `fft.wgsl`, `fft_rows`.
+    FftRows,
+    /// `fft.wgsl`, `fft_columns`.
+    FftColumns,
+    /// `assemble.wgsl`.
+    Assemble,
+    /// `mips.wgsl`.
+    Mips,
+}
+
+/// Key of a specialised simulation pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct OceanPipelineKey {
+    /// The pass.
+    pub pass: OceanPass,
+    /// FFT size N.
+    pub fft_size: u32,
+}
+
+/// Bind group layouts and shaders of the simulation passes.
+#[derive(Resource)]
+pub struct OceanPipelines {
+    /// `initial_spectrum.wgsl`.
+    pub initial_spectrum_layout: BindGroupLayoutDescriptor,
+    /// `fft.wgsl`.
+    pub fft_layout: BindGroupLayoutDescriptor,
+    /// `assemble.wgsl`.
+    pub assemble_layout: BindGroupLayoutDescriptor,
+    /// `mips.wgsl`.
+    pub mips_layout: BindGroupLayoutDescriptor,
+    initial_spectrum_shader: Handle<Shader>,
+    fft_shader: Handle<Shader>,
+    assemble_shader: Handle<Shader>,
+    mips_shader: Handle<Shader>,
+    precision: OceanTexturePrecision,
+}
+
+impl FromWorld for OceanPipelines {
+    fn from_world(world: &mut World) -> Self {
+        let precision = *world.resource::<OceanTexturePrecision>();
+        let storage = |access| texture_storage_2d_array(precision.format(), access);
+        Self {
+            precision,
+            initial_spectrum_layout: BindGroupLayoutDescriptor::new(
+                "ocean_initial_spectrum_layout",
+                &BindGroupLayoutEntries::sequential(
+                    ShaderStages::COMPUTE,
+                    (
+                        uniform_buffer::<GpuOceanSpectrumParams>(false),
+                        storage_buffer_sized(false, None),
+                    ),
+                ),
+            ),
+            fft_layout: BindGroupLayoutDescriptor::new(
+                "ocean_fft_layout",
+                &BindGroupLayoutEntries::sequential(
+                    ShaderStages::COMPUTE,
+                    (
+                        uniform_buffer::<GpuOceanSpectrumParams>(false),
+                        uniform_buffer::<GpuOceanFrame>(false),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_sized(false, None),
+                    ),
+                ),
+            ),
+            assemble_layout: BindGroupLayoutDescriptor::new(
+                "ocean_assemble_layout",
+                &BindGroupLayoutEntries::sequential(
+                    ShaderStages::COMPUTE,
+                    (
+                        uniform_buffer::<GpuOceanSpectrumParams>(false),
+                        uniform_buffer::<GpuOceanFrame>(false),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_sized(false, None),
+                        storage(StorageTextureAccess::WriteOnly),
+                        storage(StorageTextureAccess::WriteOnly),
+                        storage(StorageTextureAccess::WriteOnly),
+                    ),
+                ),
+            ),
+            mips_layout: BindGroupLayoutDescriptor::new(
+                "ocean_mips_layout",
+                &BindGroupLayoutEntries::sequential(
+                    ShaderStages::COMPUTE,
+                    (
+                        texture_2d_array(TextureSampleType::Float { filterable: false }),
+                        texture_2d_array(TextureSampleType::Float { filterable: false }),
+                        texture_2d_array(TextureSampleType::Float { filterable: false }),
+                        storage(StorageTextureAccess::WriteOnly),
+                        storage(StorageTextureAccess::WriteOnly),
+                        storage(StorageTextureAccess::WriteOnly),
+                    ),
+                ),
+            ),
+            initial_spectrum_shader: load_embedded_asset!(world, "initial_spectrum.wgsl"),
+            fft_shader: load_embedded_asset!(world, "fft.wgsl"),
+            assemble_shader: load_embedded_asset!(world, "assemble.wgsl"),
+            mips_shader: load_embedded_asset!(world, "mips.wgsl"),
+        }
+    }
+}
+
+impl SpecializedComputePipeline for OceanPipelines {
+    type Key = OceanPipelineKey;
+
+    fn specialize(&self, key: Self::Key) -> ComputePipelineDescriptor {
+        let n = key.fft_size;
+        // Constants defined once, here, and handed to WGSL.
+        let mut shader_defs = vec![
+            ShaderDefVal::UInt("FFT_SIZE".into(), n),
+            ShaderDefVal::UInt("LOG2_FFT_SIZE".into(), n.ilog2()),
+            ShaderDefVal::UInt("FFT_WORKGROUP_SIZE".into(), workgroup_size(n)),
+            ShaderDefVal::UInt("MAX_CASCADES".into(), MAX_CASCADES as u32),
+            ShaderDefVal::UInt("TEXEL_WORKGROUP_SIZE".into(), TEXEL_WORKGROUP_SIZE),
+            ShaderDefVal::UInt("SECOND_UNIFORM_SALT".into(), SECOND_UNIFORM_SALT),
+        ];
+        if self.precision == OceanTexturePrecision::Full {
+            // `#ifdef` tests presence, not value: the def exists only for full precision.
+            shader_defs.push("FULL_PRECISION".into());
+        }
+        let (label, layout, shader, entry_point) = match key.pass {
+            OceanPass::InitialSpectrum => (
+                "ocean_initial_spectrum",
+                &self.initial_spectrum_layout,
+                &self.initial_spectrum_shader,
+                "main",
+            ),
+            OceanPass::FftRows => (
+                "ocean_fft_rows",
+                &self.fft_layout,
+                &self.fft_shader,
+                "fft_rows",
+            ),
+            OceanPass::FftColumns => (
+                "ocean_fft_columns",
+                &self.fft_layout,
+                &self.fft_shader,
+                "fft_columns",
+            ),
+            OceanPass::Assemble => (
+                "ocean_assemble",
+                &self.assemble_layout,
+                &self.assemble_shader,
+                "main",
+            ),
+            OceanPass::Mips => ("ocean_mips", &self.mips_layout, &self.mips_shader, "main"),
+        };
+        ComputePipelineDescriptor {
+            label: Some(label.into()),
+            layout: vec![layout.clone()],
+            shader: shader.clone(),
+            shader_defs,
+            entry_point: Some(entry_point.into()),
+            // Every pass writes its workgroup memory before reading it.
+            zero_initialize_workgroup_memory: false,
+            ..default()
+        }
+    }
+}
+
+/// The specialised pipelines for the current FFT size.
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct OceanPipelineIds {
+    /// FFT size they were specialised for.
+    pub fft_size: u32,
+    /// Initial spectrum.
+    pub initial_spectrum: CachedComputePipelineId,
+    /// FFT along x.
+    pub fft_rows: CachedComputePipelineId,
+    /// FFT along z.
+    pub fft_columns: CachedComputePipelineId,
+    /// Assembly.
+    pub assemble: CachedComputePipelineId,
+    /// Mips.
+    pub mips: CachedComputePipelineId,
+}
+
+impl OceanPipelineIds {
+    /// Whether every pipeline has compiled.
+    pub fn ready(&self, cache: &PipelineCache) -> bool {
+        [
+            self.initial_spectrum,
+            self.fft_rows,
+            self.fft_columns,
+            self.assemble,
+            self.mips,
+        ]
+        .into_iter()
+        .all(|id| cache.get_compute_pipeline(id).is_some())
+    }
+}
+
+/// Specialises (or looks up) the pipelines for the current FFT size.
+pub fn queue_ocean_pipelines(
+    mut commands: Commands,
+    ocean: Option<Res<ExtractedOcean>>,
+    pipelines: Res<OceanPipelines>,
+    mut specialized: ResMut<SpecializedComputePipelines<OceanPipelines>>,
+    cache: Res<PipelineCache>,
+    ids: Option<Res<OceanPipelineIds>>,
+) {
+    let Some(ocean) = ocean else {
+        return;
+    };
+    let fft_size = ocean.settings.fft_size;
+    if ids.is_some_and(|ids| ids.fft_size == fft_size) {
+        return;
+    }
+    let mut id =
+        |pass| specialized.specialize(&cache, &pipelines, OceanPipelineKey { pass, fft_size });
+    commands.insert_resource(OceanPipelineIds {
+        fft_size,
+        initial_spectrum: id(OceanPass::InitialSpectrum),
+        fft_rows: id(OceanPass::FftRows),
+        fft_columns: id(OceanPass::FftColumns),
+        assemble: id(OceanPass::Assemble),
+        mips: id(OceanPass::Mips),
+    });
+}
+
+/// Buffers of the simulation, sized for one FFT size and cascade count.
+#[derive(Resource)]
+pub struct OceanBuffers {
+    /// FFT size N.
+    pub fft_size: u32,
+    /// Cascades.
+    pub cascades: u32,
+    /// Entries per cascade of the frequency-index table.
+    pub frequency_table_len: u32,
+    /// Spectrum parameters (rewritten when they change).
+    pub spectrum_params: UniformBuffer<GpuOceanSpectrumParams>,
+    /// Per-step values (rewritten every frame).
+    pub frame: UniformBuffer<GpuOceanFrame>,
+    /// h₀(k⃗) and conj(h₀(−k⃗)), `vec4<f32>` per bin per cascade.
+    pub h0: Buffer,
+    /// Frequency index per squared radius per cascade, u32.
+    pub frequency_index: Buffer,
+    /// Twiddles e^{+2πi m/N}, `vec2<f32>`, m < N/2.
+    pub twiddles: Buffer,
+    /// Packed complex fields, `vec2<f32>` per texel per field per cascade.
+    pub fields: Buffer,
+    /// Foam coverage, f32 per texel per cascade.
+    pub foam_state: Buffer,
+    /// The initial spectrum must be (re)computed: set when its inputs change, cleared on the
+    /// frame the passes can run.
+    pub spectrum_pending: bool,
+    /// Run the initial-spectrum pass this frame.
+    pub run_initial_spectrum: bool,
+    last_params: Option<GpuOceanSpectrumParams>,
+    last_frequency_key: Option<FrequencyKey>,
+}
+
+/// What the frequency-index table depends on.
+#[derive(Clone, Debug, PartialEq)]
+struct FrequencyKey {
+    gravity: f32,
+    depth: crate::settings::OceanDepth,
+    capillary_waves: bool,
+    loop_period: f32,
+    tiles: Vec<f32>,
+    fft_size: u32,
+    samples_per_wavelength: f32,
+}
+
+impl FrequencyKey {
+    fn new(s: &OceanSettings) -> Self {
+        Self {
+            gravity: s.gravity,
+            depth: s.depth,
+            capillary_waves: s.capillary_waves,
+            loop_period: s.loop_period,
+            tiles: s.cascades.iter().map(|c| c.tile_length).collect(),
+            fft_size: s.fft_size,
+            samples_per_wavelength: s.samples_per_wavelength,
+        }
+    }
+}
+
+fn storage(device: &RenderDevice, label: &'static str, size: u64) -> Buffer {
+    device.create_buffer(&BufferDescriptor {
+        label: Some(label),
+        size: size.max(16),
+        usage: BufferUsages::STORAGE | BufferUsages::COPY_DST | BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    })
+}
+
+impl OceanBuffers {
+    fn new(device: &RenderDevice, n: u32, cascades: u32, frequency_table_len: u32) -> Self {
+        let texels = u64::from(n) * u64::from(n) * u64::from(cascades);
+        let twiddle_bytes: Vec<u8> = twiddles(n)
+            .iter()
+            .flatten()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let twiddles = device.create_buffer_with_data(&BufferInitDescriptor {
+            label: Some("ocean_twiddles"),
+            contents: &twiddle_bytes,
+            usage: BufferUsages::STORAGE,
+        });
+        Self {
+            fft_size: n,
+            cascades,
+            frequency_table_len,
+            spectrum_params: UniformBuffer::default(),
+            frame: UniformBuffer::default(),
+            h0: storage(device, "ocean_h0", texels * 16),
+            frequency_index: storage(
+                device,
+                "ocean_frequency_index",
+                u64::from(frequency_table_len) * u64::from(cascades) * 4,
+            ),
+            twiddles,
+            fields: storage(device, "ocean_fields", texels * 4 * 8),
+            // Zeroed by wgpu: a new ocean starts without foam.
+            foam_state: storage(device, "ocean_foam_state", texels * 4),
+            spectrum_pending: true,
+            run_initial_spectrum: false,
+            last_params: None,
+            last_frequency_key: None,
+        }
+    }
+}
+
+/// Creates the buffers (when the FFT size, cascade count or table size changes), uploads the
+/// spectrum parameters and the frequency table when they change, and the frame values always.
+pub fn prepare_ocean_buffers(
+    mut commands: Commands,
+    ocean: Option<Res<ExtractedOcean>>,
+    buffers: Option<ResMut<OceanBuffers>>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+) {
+    let Some(ocean) = ocean else {
+        return;
+    };
+    let settings = &ocean.settings;
+    let params = GpuOceanSpectrumParams::from_settings(settings);
+    let n = settings.fft_size;
+    let cascades = params.cascade_count;
+
+    let mut fresh = None;
+    let buffers = match buffers {
+        Some(b)
+            if b.fft_size == n
+                && b.cascades == cascades
+                && b.frequency_table_len == params.frequency_table_len =>
+        {
+            b.into_inner()
+        }
+        _ => fresh.insert(OceanBuffers::new(
+            &device,
+            n,
+            cascades,
+            params.frequency_table_len,
+        )),
+    };
+
+    if buffers.last_params != Some(params) {
+        buffers.spectrum_params.set(params);
+        buffers.spectrum_params.write_buffer(&device, &queue);
+        buffers.last_params = Some(params);
+        buffers.spectrum_pending = true;
+    }
+
+    let key = FrequencyKey::new(settings);
+    if buffers.last_frequency_key.as_ref() != Some(&key) {
+        let p = settings.spectrum_params();
+        let mut table = Vec::with_capacity((params.frequency_table_len * cascades) as usize);
+        for band in settings.cascade_bands() {
+            let mut cascade_table =
+                frequency_index_table(&p.dispersion, &band, n, f64::from(settings.loop_period));
+            cascade_table.resize(params.frequency_table_len as usize, 0);
+            table.extend(cascade_table);
+        }
+        let bytes: Vec<u8> = table.iter().flat_map(|v| v.to_le_bytes()).collect();
+        queue.write_buffer(&buffers.frequency_index, 0, &bytes);
+        buffers.last_frequency_key = Some(key);
+    }
+
+    buffers.frame.set(GpuOceanFrame::new(
+        settings,
+        ocean.clock.seconds,
+        ocean.clock.delta,
+    ));
+    buffers.frame.write_buffer(&device, &queue);
+
+    // Decided once the bind groups exist (`prepare_ocean_bind_groups`).
+    buffers.run_initial_spectrum = false;
+
+    if let Some(fresh) = fresh {
+        commands.insert_resource(fresh);
+    }
+}
+
+/// Bind groups of the simulation passes.
+#[derive(Resource)]
+pub struct OceanBindGroups {
+    /// Initial spectrum.
+    pub initial_spectrum: BindGroup,
+    /// Both FFT passes.
+    pub fft: BindGroup,
+    /// Assembly.
+    pub assemble: BindGroup,
+    /// One per mip level ≥ 1, with the level's size.
+    pub mips: Vec<(BindGroup, u32)>,
+    /// FFT size of the buffers and textures they bind.
+    pub fft_size: u32,
+}
+
+/// Creates the bind groups (every frame: they are cheap, and buffers or images may have been
+/// replaced), and decides whether the initial spectrum runs this frame: on the first frame
+/// after a change on which every pipeline, buffer and texture is ready.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a prepare system takes what it binds"
+)]
+pub fn prepare_ocean_bind_groups(
+    mut commands: Commands,
+    ocean: Option<Res<ExtractedOcean>>,
+    buffers: Option<ResMut<OceanBuffers>>,
+    pipelines: Res<OceanPipelines>,
+    ids: Option<Res<OceanPipelineIds>>,
+    cache: Res<PipelineCache>,
+    gpu_images: Res<RenderAssets<GpuImage>>,
+    device: Res<RenderDevice>,
+) {
+    // Until everything of the current size exists, no stale bind group may survive.
+    commands.remove_resource::<OceanBindGroups>();
+    let (Some(ocean), Some(buffers)) = (ocean, buffers) else {
+        return;
+    };
+    let images = &ocean.images;
+    let (Some(displacement), Some(derivatives), Some(foam)) = (
+        gpu_images.get(&images.displacement),
+        gpu_images.get(&images.derivatives),
+        gpu_images.get(&images.foam),
+    ) else {
+        return;
+    };
+    let (Some(params), Some(frame)) = (buffers.spectrum_params.binding(), buffers.frame.binding())
+    else {
+        return;
+    };
+    let textures = [displacement, derivatives, foam];
+    if buffers.fft_size != ocean.settings.fft_size
+        || textures.iter().any(|t| {
+            t.texture_descriptor.size.width != buffers.fft_size
+                || t.texture_descriptor.size.depth_or_array_layers != buffers.cascades
+        })
+    {
+        // Buffers or images of another size are still in flight: wait for the new ones.
+        return;
+    }
+    let view = |image: &GpuImage, mip: u32| {
+        image.texture.create_view(&TextureViewDescriptor {
+            label: Some("ocean_mip_view"),
+            dimension: Some(TextureViewDimension::D2Array),
+            base_mip_level: mip,
+            mip_level_count: Some(1),
+            ..default()
+        })
+    };
+
+    let initial_spectrum = device.create_bind_group(
+        "ocean_initial_spectrum",
+        &cache.get_bind_group_layout(&pipelines.initial_spectrum_layout),
+        &BindGroupEntries::sequential((params.clone(), buffers.h0.as_entire_binding())),
+    );
+    let fft = device.create_bind_group(
+        "ocean_fft",
+        &cache.get_bind_group_layout(&pipelines.fft_layout),
+        &BindGroupEntries::sequential((
+            params.clone(),
+            frame.clone(),
+            buffers.h0.as_entire_binding(),
+            buffers.frequency_index.as_entire_binding(),
+            buffers.twiddles.as_entire_binding(),
+            buffers.fields.as_entire_binding(),
+        )),
+    );
+    let mip0 = textures.map(|t| view(t, 0));
+    let assemble = device.create_bind_group(
+        "ocean_assemble",
+        &cache.get_bind_group_layout(&pipelines.assemble_layout),
+        &BindGroupEntries::sequential((
+            params,
+            frame,
+            buffers.fields.as_entire_binding(),
+            buffers.foam_state.as_entire_binding(),
+            &mip0[0],
+            &mip0[1],
+            &mip0[2],
+        )),
+    );
+    let levels = displacement.texture_descriptor.mip_level_count;
+    let mips = (1..levels)
+        .map(|mip| {
+            let source = textures.map(|t| view(t, mip - 1));
+            let target = textures.map(|t| view(t, mip));
+            let group = device.create_bind_group(
+                "ocean_mips",
+                &cache.get_bind_group_layout(&pipelines.mips_layout),
+                &BindGroupEntries::sequential((
+                    &source[0], &source[1], &source[2], &target[0], &target[1], &target[2],
+                )),
+            );
+            (group, (buffers.fft_size >> mip).max(1))
+        })
+        .collect();
+    let fft_size = buffers.fft_size;
+    if !ids.is_some_and(|ids| ids.fft_size == fft_size && ids.ready(&cache)) {
+        return;
+    }
+    let buffers = buffers.into_inner();
+    buffers.run_initial_spectrum = buffers.spectrum_pending;
+    buffers.spectrum_pending = false;
+    commands.insert_resource(OceanBindGroups {
+        initial_spectrum,
+        fft,
+        assemble,
+        mips,
+        fft_size,
+    });
+}

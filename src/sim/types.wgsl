@@ -1,0 +1,85 @@
+// Types shared by the ocean simulation passes. Import-only library.
+//
+// Constants come from Rust as shader defs (src/sim/resources.rs, `OceanPipelineKey`):
+// FFT_SIZE, LOG2_FFT_SIZE, FFT_WORKGROUP_SIZE, MAX_CASCADES, TEXEL_WORKGROUP_SIZE.
+
+#define_import_path bevy_ocean::types
+
+// One cascade: tile side (m), band edges (rad/m), grid spacing Δk (rad/m).
+struct OceanCascade {
+    tile_length: f32,
+    k_min: f32,
+    k_max: f32,
+    delta_k: f32,
+}
+
+// Everything the initial spectrum depends on; rewritten only when it changes.
+struct OceanSpectrumParams {
+    cascades: array<OceanCascade, #{MAX_CASCADES}>,
+    // m/s²
+    gravity: f32,
+    // m; negative for deep water
+    depth: f32,
+    // σ/ρ, m³/s²
+    surface_tension_over_density: f32,
+    // JONSWAP α
+    alpha: f32,
+    // JONSWAP ω_p, rad/s; 0 for a calm (no wind sea)
+    peak_omega: f32,
+    // JONSWAP γ
+    gamma: f32,
+    // Horvath's ξ
+    swell: f32,
+    // 0 omnidirectional .. 1 Donelan–Banner
+    spread_blend: f32,
+    // rad, from +x toward +z
+    wind_direction: f32,
+    // m
+    short_wave_fade: f32,
+    seed: u32,
+    cascade_count: u32,
+    // entries per cascade of the frequency-index table
+    frequency_table_len: u32,
+}
+
+// Per-step values.
+struct OceanFrame {
+    // ⌊frac(t/T)·2³²⌋
+    ticks: u32,
+    // simulated seconds of this step
+    delta_time: f32,
+    // λ
+    choppiness: f32,
+    foam_threshold: f32,
+    // growth rate × Δt
+    foam_growth: f32,
+    // e^{−ζ Δt}
+    foam_decay: f32,
+    // 1 when foam is simulated
+    foam_enabled: u32,
+    // packed complex fields the FFT computes (1..=4)
+    field_count: u32,
+}
+
+const TAU: f32 = 6.283185307179586;
+const N: u32 = #{FFT_SIZE}u;
+const HALF_N: u32 = #{FFT_SIZE}u / 2u;
+
+// Signed frequency index of FFT bin i: 0..N/2-1, then -N/2..-1.
+fn signed_index(i: u32) -> i32 {
+    return select(i32(i) - i32(N), i32(i), i < HALF_N);
+}
+
+// Index of element (x, y) of cascade c, packed field f, in the FFT buffer.
+fn fft_index(c: u32, f: u32, x: u32, y: u32) -> u32 {
+    return ((c * 4u + f) * N + y) * N + x;
+}
+
+// Index of texel (x, y) of cascade c in a per-texel buffer.
+fn texel_index(c: u32, x: u32, y: u32) -> u32 {
+    return (c * N + y) * N + x;
+}
+
+fn complex_mul(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    return vec2(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
+}

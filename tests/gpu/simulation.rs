@@ -1,0 +1,485 @@
+//! The GPU simulation against the f64 CPU reference (`bevy_ocean::reference`): every output
+//! field of every cascade, the mips, exact periodic time, foam per second, and that the initial
+//! spectrum is rebuilt only when its settings change.
+
+use std::time::Duration;
+
+use bevy::prelude::*;
+use bevy_ocean::{
+    prelude::*,
+    reference::{Field, ReferenceCascade, ReferenceFields},
+    sim::{OceanBuffers, OceanImages, OceanTexturePrecision},
+};
+
+use crate::harness::{GpuApp, GpuAppOptions, TextureData};
+
+/// Small but complete: two cascades, swell, finite depth, capillary waves, strong chop.
+fn test_settings() -> OceanSettings {
+    OceanSettings {
+        fft_size: 64,
+        depth: OceanDepth::Finite(30.0),
+        wind_speed: 14.0,
+        wind_direction: 30.0,
+        fetch: 200_000.0,
+        swell: 0.3,
+        spread_blend: 0.9,
+        choppiness: 1.2,
+        seed: 42,
+        cascades: vec![
+            OceanCascade { tile_length: 120.0 },
+            OceanCascade { tile_length: 21.0 },
+        ],
+        ..default()
+    }
+}
+
+fn ocean_app(settings: OceanSettings, time_step: Duration) -> GpuApp {
+    ocean_app_with(settings, time_step, None)
+}
+
+fn ocean_app_with(
+    settings: OceanSettings,
+    time_step: Duration,
+    precision: Option<OceanTexturePrecision>,
+) -> GpuApp {
+    let mut app = GpuApp::with_options(GpuAppOptions { time_step }, |app| {
+        if let Some(precision) = precision {
+            app.insert_resource(precision);
+        }
+        app.insert_resource(settings).add_plugins(OceanPlugin);
+    });
+    wait_for_simulation(&mut app);
+    app
+}
+
+/// Steps until the simulation has run for the current settings (shaders load asynchronously).
+fn wait_for_simulation(app: &mut GpuApp) {
+    let fft_size = app.app.world().resource::<OceanSettings>().fft_size;
+    app.step_until("the ocean simulation", 300, |app| {
+        app.render_world()
+            .get_resource::<OceanBuffers>()
+            .is_some_and(|b| b.fft_size == fft_size && !b.spectrum_pending)
+    });
+}
+
+fn reference_fields(settings: &OceanSettings, time: f64) -> Vec<ReferenceFields> {
+    let params = settings.spectrum_params();
+    settings
+        .cascade_bands()
+        .into_iter()
+        .enumerate()
+        .map(|(c, band)| {
+            ReferenceCascade::new(
+                &params,
+                band,
+                settings.fft_size,
+                settings.seed,
+                c as u32,
+                f64::from(settings.loop_period),
+            )
+            .fields(time)
+        })
+        .collect()
+}
+
+/// Relative L2 error of a GPU channel against a reference field.
+fn relative_l2(gpu: &[f32], reference: &[f64], scale: f64) -> f64 {
+    assert_eq!(gpu.len(), reference.len());
+    let err: f64 = gpu
+        .iter()
+        .zip(reference)
+        .map(|(&g, &r)| (f64::from(g) - scale * r).powi(2))
+        .sum();
+    let norm: f64 = reference.iter().map(|r| (scale * r).powi(2)).sum();
+    (err / norm).sqrt()
+}
+
+struct Readback {
+    displacement: TextureData,
+    derivatives: TextureData,
+    foam: TextureData,
+    time: f64,
+}
+
+fn read(app: &GpuApp) -> Readback {
+    let images = app.app.world().resource::<OceanImages>().clone();
+    Readback {
+        displacement: app.read_texture(&images.displacement),
+        derivatives: app.read_texture(&images.derivatives),
+        foam: app.read_texture(&images.foam),
+        time: app.app.world().resource::<OceanClock>().seconds,
+    }
+}
+
+/// Every channel of every texture of every cascade within `tolerance` (relative L2) of the
+/// reference; returns the worst error.
+fn compare_with_reference(readback: &Readback, settings: &OceanSettings, tolerance: f64) -> f64 {
+    let lambda = f64::from(settings.choppiness);
+    let reference = reference_fields(settings, readback.time);
+    let mut worst: f64 = 0.0;
+    for (c, fields) in reference.iter().enumerate() {
+        let c = c as u32;
+        let jacobian = fields.jacobian(lambda);
+        let checks: [(&str, &TextureData, u32, &[f64], f64); 9] = [
+            (
+                "λD_x",
+                &readback.displacement,
+                0,
+                fields.get(Field::DisplacementX),
+                lambda,
+            ),
+            (
+                "h",
+                &readback.displacement,
+                1,
+                fields.get(Field::Height),
+                1.0,
+            ),
+            (
+                "λD_z",
+                &readback.displacement,
+                2,
+                fields.get(Field::DisplacementZ),
+                lambda,
+            ),
+            (
+                "λ∂D_x/∂z",
+                &readback.displacement,
+                3,
+                fields.get(Field::DxDz),
+                lambda,
+            ),
+            (
+                "∂h/∂x",
+                &readback.derivatives,
+                0,
+                fields.get(Field::SlopeX),
+                1.0,
+            ),
+            (
+                "∂h/∂z",
+                &readback.derivatives,
+                1,
+                fields.get(Field::SlopeZ),
+                1.0,
+            ),
+            (
+                "λ∂D_x/∂x",
+                &readback.derivatives,
+                2,
+                fields.get(Field::DxDx),
+                lambda,
+            ),
+            (
+                "λ∂D_z/∂z",
+                &readback.derivatives,
+                3,
+                fields.get(Field::DzDz),
+                lambda,
+            ),
+            ("J", &readback.foam, 1, &jacobian, 1.0),
+        ];
+        for (name, texture, channel, expected, scale) in checks {
+            let error = relative_l2(&texture.channel(c, channel), expected, scale);
+            eprintln!("cascade {c} {name}: relative L2 {error:.2e}");
+            assert!(
+                error < tolerance,
+                "cascade {c} {name}: relative L2 error {error:.2e} ≥ {tolerance:.0e}"
+            );
+            worst = worst.max(error);
+        }
+    }
+    worst
+}
+
+/// Full precision (rgba32float): f32 spectrum, f32 FFT with f64 twiddles, exact integer
+/// phases. Measured on lavapipe: 3e-6.
+const REFERENCE_TOLERANCE: f64 = 1e-5;
+/// Half precision (rgba16float): the 11-bit mantissa (ε/2 = 2.4e-4) dominates. Measured: 4.4e-4.
+const HALF_TOLERANCE: f64 = 1e-3;
+
+#[test]
+fn fields_match_the_cpu_reference_at_n_64_and_256() {
+    for fft_size in [64, 256] {
+        let settings = OceanSettings {
+            fft_size,
+            ..test_settings()
+        };
+        let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+        assert_eq!(
+            *app.app.world().resource::<OceanTexturePrecision>(),
+            OceanTexturePrecision::Full,
+            "the test adapter cannot filter f32 textures: install a current Mesa (lavapipe)"
+        );
+        app.step(3);
+        let readback = read(&app);
+        assert_eq!(readback.displacement.layers, 2);
+        assert_eq!(readback.displacement.width, fft_size);
+        for texture in [
+            &readback.displacement,
+            &readback.derivatives,
+            &readback.foam,
+        ] {
+            assert!(texture.all_finite());
+        }
+        let worst = compare_with_reference(&readback, &settings, REFERENCE_TOLERANCE);
+        eprintln!("N = {fft_size}: worst relative L2 error against the f64 reference: {worst:.2e}");
+        // The fields are not trivially small: the sea has its expected height.
+        let h = readback.displacement.channel(0, 1);
+        let rms = (h.iter().map(|v| f64::from(*v).powi(2)).sum::<f64>() / h.len() as f64).sqrt();
+        assert!(rms > 0.1, "rms height {rms}");
+    }
+}
+
+#[test]
+fn half_precision_fields_match_within_f16_rounding() {
+    let settings = test_settings();
+    let mut app = ocean_app_with(
+        settings.clone(),
+        Duration::from_secs_f64(1.0 / 60.0),
+        Some(OceanTexturePrecision::Half),
+    );
+    app.step(2);
+    let readback = read(&app);
+    assert_eq!(
+        readback.displacement.format,
+        OceanTexturePrecision::Half.format()
+    );
+    let worst = compare_with_reference(&readback, &settings, HALF_TOLERANCE);
+    eprintln!("half precision: worst relative L2 error {worst:.2e}");
+}
+
+#[test]
+fn a_settings_change_shows_on_the_next_frame() {
+    let settings = test_settings();
+    let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+    for change in [
+        OceanSettings {
+            wind_speed: 5.0,
+            ..settings.clone()
+        },
+        OceanSettings {
+            choppiness: 0.4,
+            seed: 3,
+            ..settings.clone()
+        },
+        OceanSettings {
+            depth: OceanDepth::Deep,
+            cascades: vec![
+                OceanCascade { tile_length: 300.0 },
+                OceanCascade { tile_length: 40.0 },
+            ],
+            ..settings.clone()
+        },
+    ] {
+        app.app.insert_resource(change.clone());
+        app.step(1);
+        compare_with_reference(&read(&app), &change, REFERENCE_TOLERANCE);
+    }
+}
+
+#[test]
+fn parameter_fuzz_never_puts_nan_or_inf_in_any_texture() {
+    // A small deterministic generator (no dependency): xorshift64*.
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = move || {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut app = ocean_app(test_settings(), Duration::from_secs_f64(1.0 / 30.0));
+    let sizes = [64, 128, 256, 512, 1024];
+    for round in 0..12 {
+        let mut pick = |lo: f64, hi: f64| lo + (hi - lo) * next();
+        let fft_size = sizes[round % sizes.len()];
+        let cascade_count = if fft_size >= 512 { 1 } else { 1 + round % 4 };
+        let depth = match round % 3 {
+            0 => OceanDepth::Deep,
+            1 => OceanDepth::Finite(pick(0.0, 5.0) as f32),
+            _ => OceanDepth::Finite(pick(0.0, 1e5) as f32),
+        };
+        let settings = OceanSettings {
+            wind_speed: [0.0, 60.0, pick(0.0, 60.0)][round % 3] as f32,
+            fetch: [0.0, 1e8, pick(0.0, 1e8)][(round / 3) % 3] as f32,
+            depth,
+            peak_enhancement: pick(1.0, 7.0) as f32,
+            choppiness: pick(0.0, 3.0) as f32,
+            swell: pick(0.0, 1.0) as f32,
+            fft_size,
+            cascades: (0..cascade_count)
+                .map(|_| OceanCascade {
+                    tile_length: 10f64.powf(pick(-1.0, 4.0)) as f32,
+                })
+                .collect(),
+            seed: round as u32,
+            ..test_settings()
+        };
+        app.app.insert_resource(settings.clone());
+        wait_for_simulation(&mut app);
+        app.step(2);
+        let readback = read(&app);
+        for (name, texture) in [
+            ("displacement", &readback.displacement),
+            ("derivatives", &readback.derivatives),
+            ("foam", &readback.foam),
+        ] {
+            assert!(
+                texture.all_finite(),
+                "round {round}: NaN or Inf in {name} for {settings:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn exact_time_after_thirty_days_and_one_loop_period() {
+    let settings = test_settings();
+    let period = f64::from(settings.loop_period);
+    let thirty_days = 30.0 * 86_400.0;
+    let mut readbacks = Vec::new();
+    for start in [thirty_days, thirty_days + period] {
+        let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(0.02));
+        app.step(1);
+        app.app.world_mut().resource_mut::<OceanClock>().seconds = start;
+        app.step(2);
+        let readback = read(&app);
+        compare_with_reference(&readback, &settings, REFERENCE_TOLERANCE);
+        readbacks.push(readback);
+    }
+    // Same phase ticks at t and t + T: identical to the last bit.
+    assert_eq!(
+        readbacks[0].displacement.texels, readbacks[1].displacement.texels,
+        "the ocean at t and t + T differ"
+    );
+    assert_eq!(
+        readbacks[0].derivatives.texels,
+        readbacks[1].derivatives.texels
+    );
+}
+
+#[test]
+fn mips_are_box_filtered_levels() {
+    let settings = test_settings();
+    let mut app = ocean_app(settings, Duration::from_secs_f64(1.0 / 60.0));
+    app.step(3);
+    let images = app.app.world().resource::<OceanImages>().clone();
+    for handle in [&images.displacement, &images.derivatives, &images.foam] {
+        let mut previous = app.read_texture_mip(handle, 0);
+        for mip in 1..=6 {
+            let level = app.read_texture_mip(handle, mip);
+            assert_eq!(level.width, 64 >> mip);
+            for layer in 0..level.layers {
+                for y in 0..level.height {
+                    for x in 0..level.width {
+                        for c in 0..4 {
+                            let mean = 0.25
+                                * (previous.get(2 * x, 2 * y, layer, c)
+                                    + previous.get(2 * x + 1, 2 * y, layer, c)
+                                    + previous.get(2 * x, 2 * y + 1, layer, c)
+                                    + previous.get(2 * x + 1, 2 * y + 1, layer, c));
+                            let got = level.get(x, y, layer, c);
+                            // One f16 rounding of the mean.
+                            assert!(
+                                (got - mean).abs() <= 1e-3 * mean.abs().max(1e-2),
+                                "mip {mip} ({x}, {y}, {layer}) channel {c}: {got} vs {mean}"
+                            );
+                        }
+                    }
+                }
+            }
+            previous = level;
+        }
+    }
+}
+
+#[test]
+fn foam_grows_and_decays_per_second_not_per_frame() {
+    // Phase 1: threshold 2 (every J < 2) and a huge growth fill the sea with foam in one step.
+    // Phase 2: no growth (threshold −1); foam decays as e^{−ζt} whatever the frame rate.
+    let decay: f32 = 1.5;
+    let mut finals = Vec::new();
+    for fps in [30.0, 144.0] {
+        let mut settings = test_settings();
+        // Gentle chop keeps every J in (0, 2).
+        settings.choppiness = 0.3;
+        settings.foam = OceanFoamSettings {
+            enabled: true,
+            threshold: 2.0,
+            growth: 1000.0,
+            decay,
+        };
+        let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / fps));
+        app.step(4);
+        let full = read(&app).foam;
+        assert!(
+            full.channel(0, 0).iter().all(|&f| f == 1.0),
+            "foam did not fill"
+        );
+        settings.foam.threshold = -1.0;
+        app.app.insert_resource(settings);
+        let start = app.app.world().resource::<OceanClock>().seconds;
+        let steps = fps as u32; // one simulated second
+        app.step(steps);
+        let elapsed = app.app.world().resource::<OceanClock>().seconds - start;
+        let expected = (-f64::from(decay) * elapsed).exp();
+        let foam = read(&app).foam.channel(1, 0);
+        for &f in &foam {
+            assert!(
+                (f64::from(f) - expected).abs() < 2e-3,
+                "{fps} fps: foam {f}, expected e^(-{decay}·{elapsed:.4}) = {expected:.4}"
+            );
+        }
+        finals.push(f64::from(foam[0]) / expected);
+    }
+    assert!((finals[0] - finals[1]).abs() < 5e-3, "{finals:?}");
+}
+
+#[test]
+fn initial_spectrum_runs_only_when_its_settings_change() {
+    let settings = test_settings();
+    let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+    let ran = |app: &GpuApp| {
+        app.render_world()
+            .resource::<OceanBuffers>()
+            .run_initial_spectrum
+    };
+    // It ran on the frame the simulation became ready, and not since.
+    assert!(ran(&app));
+    let mut runs = 0;
+    for _ in 0..6 {
+        app.step(1);
+        runs += u32::from(ran(&app));
+    }
+    assert_eq!(
+        runs, 0,
+        "the initial spectrum ran {runs} times in 6 frames without a change"
+    );
+
+    // Choppiness and foam are applied after the FFT: no rebuild.
+    let mut changed = settings.clone();
+    changed.choppiness = 0.5;
+    changed.foam.decay = 3.0;
+    app.app.insert_resource(changed.clone());
+    app.step(1);
+    assert!(!ran(&app), "a choppiness change rebuilt the spectrum");
+
+    // Wind does change the spectrum: one rebuild, then none.
+    changed.wind_speed = 6.0;
+    app.app.insert_resource(changed.clone());
+    app.step(1);
+    assert!(ran(&app), "a wind change did not rebuild the spectrum");
+    app.step(2);
+    assert!(!ran(&app));
+    let readback = read(&app);
+    compare_with_reference(&readback, &changed, REFERENCE_TOLERANCE);
+
+    // A new FFT size replaces the textures; the sea is still the reference's.
+    changed.fft_size = 128;
+    app.app.insert_resource(changed.clone());
+    wait_for_simulation(&mut app);
+    app.step(1);
+    let readback = read(&app);
+    assert_eq!(readback.displacement.width, 128);
+    compare_with_reference(&readback, &changed, REFERENCE_TOLERANCE);
+}
