@@ -24,6 +24,7 @@
 //! Corrections to the design document are listed in each module's documentation.
 
 pub mod fft;
+pub mod readback;
 pub mod reference;
 pub mod settings;
 pub mod sim;
