@@ -14,6 +14,16 @@ use crate::spectrum::{
     dispersion::{WATER_DENSITY, WATER_SURFACE_TENSION},
 };
 
+/// Names of the presets shipped in `assets/ocean/<name>.ron`.
+pub const PRESETS: [&str; 6] = [
+    "calm",
+    "moderate_breeze",
+    "gale",
+    "storm",
+    "shallow_coast",
+    "long_swell",
+];
+
 /// Most cascades an ocean can have.
 pub const MAX_CASCADES: usize = 4;
 
@@ -39,7 +49,7 @@ impl OceanDepth {
 /// One cascade: a square tile of waves repeated over the ocean, simulating its own band of
 /// wavelengths.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct OceanCascade {
     /// Side of the tile, m, in [1, 100 000]. Cascades are ordered from the longest tile down.
     /// The cascade simulates wavelengths from the previous cascade's shortest down to
@@ -57,7 +67,7 @@ impl Default for OceanCascade {
 /// threshold the surface folds over, foam grows there and decays everywhere at a rate per second
 /// (the same at any frame rate).
 #[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct OceanFoamSettings {
     /// Compute foam at all. Default true. Off drops the Jacobian fields and the foam update.
     pub enabled: bool,
@@ -86,7 +96,7 @@ impl Default for OceanFoamSettings {
 /// `OceanPlugin`; change it at any time: what depends on a change is rebuilt, nothing else.
 #[derive(Resource, Clone, Debug, PartialEq, Reflect, Serialize, Deserialize)]
 #[reflect(Resource, Default)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct OceanSettings {
     /// Gravitational acceleration g, m/s², in [0.1, 100]. Default 9.81.
     pub gravity: f32,
@@ -339,6 +349,18 @@ impl OceanSettings {
         c.0
     }
 
+    /// Parses settings from RON text (as in the presets of `assets/ocean/`); fields that are
+    /// not given take their defaults. The result is not validated yet.
+    pub fn from_ron(text: &str) -> Result<Self, String> {
+        ron::from_str(text).map_err(|e| format!("invalid ocean settings: {e}"))
+    }
+
+    /// The settings as pretty RON text, every field written.
+    pub fn to_ron(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .expect("OceanSettings always serialises")
+    }
+
     /// The spectrum these settings describe (assumes validated settings).
     pub fn spectrum_params(&self) -> SpectrumParams {
         let gravity = f64::from(self.gravity);
@@ -509,12 +531,38 @@ mod tests {
             depth: OceanDepth::Finite(12.5),
             ..Default::default()
         };
-        let text = ron::ser::to_string_pretty(&settings, Default::default()).unwrap();
-        let back: OceanSettings = ron::from_str(&text).unwrap();
+        let back = OceanSettings::from_ron(&settings.to_ron()).unwrap();
         assert_eq!(back, settings);
         // Missing fields take their defaults.
-        let partial: OceanSettings = ron::from_str("(wind_speed: 20.0)").unwrap();
+        let partial = OceanSettings::from_ron("(wind_speed: 20.0)").unwrap();
         assert_eq!(partial.wind_speed, 20.0);
         assert_eq!(partial.fft_size, 256);
+        let error = OceanSettings::from_ron("(wind_sped: 20.0)").unwrap_err();
+        assert!(error.starts_with("invalid ocean settings"), "{error}");
+    }
+
+    #[test]
+    fn presets_in_assets_are_valid_and_distinct() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/ocean");
+        let mut heights = Vec::new();
+        for name in PRESETS {
+            let path = dir.join(format!("{name}.ron"));
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let mut settings = OceanSettings::from_ron(&text)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let warnings = settings.validate();
+            assert!(warnings.is_empty(), "{name}: {warnings:?}");
+            assert!(
+                spectrum::band_gaps(&settings.cascade_bands()).is_empty(),
+                "{name}: cascades leave gaps"
+            );
+            heights.push((name, settings.significant_wave_height()));
+        }
+        // Calm < moderate breeze < gale < storm.
+        let h = |n: &str| heights.iter().find(|(name, _)| *name == n).unwrap().1;
+        assert!(h("calm") < h("moderate_breeze"), "{heights:?}");
+        assert!(h("moderate_breeze") < h("gale"), "{heights:?}");
+        assert!(h("gale") < h("storm"), "{heights:?}");
     }
 }
