@@ -3,6 +3,7 @@
 //! Runs on whatever Vulkan adapter the harness picks: a real GPU if present, Mesa's lavapipe
 //! otherwise (CI). `BEVY_OCEAN_TEST_ADAPTER=<name substring>` forces one. See `harness.rs`.
 
+mod bake;
 mod harness;
 mod harness_tests;
 mod simulation;
