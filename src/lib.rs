@@ -22,6 +22,25 @@
 //!   ground truth of the GPU tests.
 //!
 //! Corrections to the design document are listed in each module's documentation.
+//!
+//! ## Quick start
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use bevy_ocean::prelude::*;
+//!
+//! App::new()
+//!     .add_plugins((DefaultPlugins, OceanPlugin))
+//!     // Optional: every field has a default (a 10 m/s wind over 100 km).
+//!     .insert_resource(OceanSettings {
+//!         wind_speed: 15.0,
+//!         ..default()
+//!     })
+//!     .run();
+//! ```
+//!
+//! The simulation's output textures are in [`sim::OceanImages`]; their layout is documented
+//! there.
 
 pub mod fft;
 pub mod readback;
@@ -36,7 +55,7 @@ use bevy::prelude::*;
 pub mod prelude {
     pub use crate::OceanPlugin;
     pub use crate::settings::{OceanCascade, OceanDepth, OceanFoamSettings, OceanSettings};
-    pub use crate::sim::{OceanClock, OceanImages};
+    pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision};
 }
 
 /// The ocean: adds the GPU wave simulation driven by the [`settings::OceanSettings`] resource
