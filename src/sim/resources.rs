@@ -578,11 +578,19 @@ pub struct OceanBindGroups {
     pub mips: Vec<(BindGroup, u32)>,
     /// FFT size of the buffers and textures they bind.
     pub fft_size: u32,
+    key: BindGroupKey,
 }
 
-/// Creates the bind groups (every frame: they are cheap, and buffers or images may have been
-/// replaced), and decides whether the initial spectrum runs this frame: on the first frame
-/// after a change on which every pipeline, buffer and texture is ready.
+/// What the bind groups bind: they are rebuilt only when one of these changes.
+#[derive(Clone, Debug, PartialEq)]
+struct BindGroupKey {
+    buffers: [BufferId; 7],
+    textures: [TextureId; 3],
+}
+
+/// Creates the bind groups when a buffer or texture they bind was replaced, and decides
+/// whether the initial spectrum runs this frame: on the first frame after a change on which
+/// every pipeline, buffer and texture is ready.
 #[allow(
     clippy::too_many_arguments,
     reason = "a prepare system takes what it binds"
@@ -591,15 +599,15 @@ pub fn prepare_ocean_bind_groups(
     mut commands: Commands,
     ocean: Option<Res<ExtractedOcean>>,
     buffers: Option<ResMut<OceanBuffers>>,
+    existing: Option<Res<OceanBindGroups>>,
     pipelines: Res<OceanPipelines>,
     ids: Option<Res<OceanPipelineIds>>,
     cache: Res<PipelineCache>,
     gpu_images: Res<RenderAssets<GpuImage>>,
     device: Res<RenderDevice>,
 ) {
-    // Until everything of the current size exists, no stale bind group may survive.
-    commands.remove_resource::<OceanBindGroups>();
     let (Some(ocean), Some(buffers)) = (ocean, buffers) else {
+        commands.remove_resource::<OceanBindGroups>();
         return;
     };
     let images = &ocean.images;
@@ -608,10 +616,13 @@ pub fn prepare_ocean_bind_groups(
         gpu_images.get(&images.derivatives),
         gpu_images.get(&images.foam),
     ) else {
+        commands.remove_resource::<OceanBindGroups>();
         return;
     };
-    let (Some(params), Some(frame)) = (buffers.spectrum_params.binding(), buffers.frame.binding())
+    let (Some(params_buffer), Some(frame_buffer)) =
+        (buffers.spectrum_params.buffer(), buffers.frame.buffer())
     else {
+        commands.remove_resource::<OceanBindGroups>();
         return;
     };
     let textures = [displacement, derivatives, foam];
@@ -621,9 +632,45 @@ pub fn prepare_ocean_bind_groups(
                 || t.texture_descriptor.size.depth_or_array_layers != buffers.cascades
         })
     {
-        // Buffers or images of another size are still in flight: wait for the new ones.
+        // Buffers or images of another size are still in flight: no stale bind group may
+        // survive until the new ones exist.
+        commands.remove_resource::<OceanBindGroups>();
         return;
     }
+
+    let key = BindGroupKey {
+        buffers: [
+            params_buffer.id(),
+            frame_buffer.id(),
+            buffers.h0.id(),
+            buffers.frequency_index.id(),
+            buffers.twiddles.id(),
+            buffers.fields.id(),
+            buffers.foam_state.id(),
+        ],
+        textures: textures.map(|t| t.texture.id()),
+    };
+    if !existing.is_some_and(|groups| groups.key == key) {
+        commands.insert_resource(create_bind_groups(
+            &device, &cache, &pipelines, &buffers, textures, key,
+        ));
+    }
+
+    if ids.is_some_and(|ids| ids.fft_size == buffers.fft_size && ids.ready(&cache)) {
+        let buffers = buffers.into_inner();
+        buffers.run_initial_spectrum = buffers.spectrum_pending;
+        buffers.spectrum_pending = false;
+    }
+}
+
+fn create_bind_groups(
+    device: &RenderDevice,
+    cache: &PipelineCache,
+    pipelines: &OceanPipelines,
+    buffers: &OceanBuffers,
+    textures: [&GpuImage; 3],
+    key: BindGroupKey,
+) -> OceanBindGroups {
     let view = |image: &GpuImage, mip: u32| {
         image.texture.create_view(&TextureViewDescriptor {
             label: Some("ocean_mip_view"),
@@ -633,18 +680,24 @@ pub fn prepare_ocean_bind_groups(
             ..default()
         })
     };
-
+    let params = || {
+        buffers
+            .spectrum_params
+            .binding()
+            .expect("written before binding")
+    };
+    let frame = || buffers.frame.binding().expect("written before binding");
     let initial_spectrum = device.create_bind_group(
         "ocean_initial_spectrum",
         &cache.get_bind_group_layout(&pipelines.initial_spectrum_layout),
-        &BindGroupEntries::sequential((params.clone(), buffers.h0.as_entire_binding())),
+        &BindGroupEntries::sequential((params(), buffers.h0.as_entire_binding())),
     );
     let fft = device.create_bind_group(
         "ocean_fft",
         &cache.get_bind_group_layout(&pipelines.fft_layout),
         &BindGroupEntries::sequential((
-            params.clone(),
-            frame.clone(),
+            params(),
+            frame(),
             buffers.h0.as_entire_binding(),
             buffers.frequency_index.as_entire_binding(),
             buffers.twiddles.as_entire_binding(),
@@ -656,8 +709,8 @@ pub fn prepare_ocean_bind_groups(
         "ocean_assemble",
         &cache.get_bind_group_layout(&pipelines.assemble_layout),
         &BindGroupEntries::sequential((
-            params,
-            frame,
+            params(),
+            frame(),
             buffers.fields.as_entire_binding(),
             buffers.foam_state.as_entire_binding(),
             &mip0[0],
@@ -665,7 +718,7 @@ pub fn prepare_ocean_bind_groups(
             &mip0[2],
         )),
     );
-    let levels = displacement.texture_descriptor.mip_level_count;
+    let levels = textures[0].texture_descriptor.mip_level_count;
     let mips = (1..levels)
         .map(|mip| {
             let source = textures.map(|t| view(t, mip - 1));
@@ -680,18 +733,12 @@ pub fn prepare_ocean_bind_groups(
             (group, (buffers.fft_size >> mip).max(1))
         })
         .collect();
-    let fft_size = buffers.fft_size;
-    if !ids.is_some_and(|ids| ids.fft_size == fft_size && ids.ready(&cache)) {
-        return;
-    }
-    let buffers = buffers.into_inner();
-    buffers.run_initial_spectrum = buffers.spectrum_pending;
-    buffers.spectrum_pending = false;
-    commands.insert_resource(OceanBindGroups {
+    OceanBindGroups {
         initial_spectrum,
         fft,
         assemble,
         mips,
-        fft_size,
-    });
+        fft_size: buffers.fft_size,
+        key,
+    }
 }
