@@ -43,6 +43,7 @@
 //! there.
 
 pub mod fft;
+pub mod material;
 pub mod readback;
 pub mod reference;
 pub mod settings;
