@@ -30,7 +30,7 @@ use bevy::{
             DownlevelFlags, Extent3d, SpecializedComputePipelines, TextureDimension, TextureFormat,
             TextureUsages, TextureViewDescriptor, TextureViewDimension, WgpuFeatures,
         },
-        renderer::{RenderAdapter, RenderDevice, RenderGraph},
+        renderer::{RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems},
     },
     shader::load_shader_library,
 };
@@ -214,7 +214,13 @@ impl Plugin for OceanSimulationPlugin {
                     resources::prepare_ocean_bind_groups.in_set(RenderSystems::PrepareBindGroups),
                 ),
             )
-            .add_systems(RenderGraph, passes::ocean_simulation.before(camera_driver));
+            .add_systems(
+                RenderGraph,
+                passes::ocean_simulation
+                    // Inside the Render set, so diagnostic spans land in the frame's recording.
+                    .in_set(RenderGraphSystems::Render)
+                    .before(camera_driver),
+            );
     }
 }
 

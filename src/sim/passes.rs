@@ -3,15 +3,16 @@
 use bevy::{
     prelude::*,
     render::{
-        render_resource::{ComputePassDescriptor, PipelineCache},
+        diagnostic::RecordDiagnostics,
+        render_resource::{ComputePass, ComputePassDescriptor, PipelineCache},
         renderer::RenderContext,
     },
 };
 
 use super::resources::{OceanBindGroups, OceanBuffers, OceanPipelineIds, TEXEL_WORKGROUP_SIZE};
 
-/// Initial spectrum (when pending), FFT rows, FFT columns, assembly and mips, in one compute
-/// pass; wgpu orders the dispatches by their storage dependencies.
+/// Initial spectrum (when pending), FFT rows, FFT columns, assembly and mips: one compute pass
+/// each, in this order (wgpu synchronises their storage dependencies).
 pub fn ocean_simulation(
     mut ctx: RenderContext,
     ids: Option<Res<OceanPipelineIds>>,
@@ -43,33 +44,50 @@ pub fn ocean_simulation(
     let cascades = buffers.cascades;
     let texel_groups = n.div_ceil(TEXEL_WORKGROUP_SIZE);
 
-    let mut pass = ctx
-        .command_encoder()
-        .begin_compute_pass(&ComputePassDescriptor {
-            label: Some("ocean_simulation"),
+    // One compute pass per stage, each a diagnostic span: with Bevy's
+    // `RenderDiagnosticsPlugin` and timestamp queries, every stage's GPU time is reported as
+    // `ocean/<stage>`.
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let encoder = ctx.command_encoder();
+    let mut stage = |name: &'static str, record: &mut dyn FnMut(&mut ComputePass)| {
+        let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+            label: Some(name),
             timestamp_writes: None,
         });
+        let span = diagnostics.pass_span(&mut pass, name);
+        record(&mut pass);
+        span.end(&mut pass);
+    };
 
     if buffers.run_initial_spectrum {
-        pass.set_pipeline(initial_spectrum);
-        pass.set_bind_group(0, &bind_groups.initial_spectrum, &[]);
+        stage("ocean/initial_spectrum", &mut |pass| {
+            pass.set_pipeline(initial_spectrum);
+            pass.set_bind_group(0, &bind_groups.initial_spectrum, &[]);
+            pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
+        });
+    }
+    stage("ocean/fft_rows", &mut |pass| {
+        pass.set_pipeline(fft_rows);
+        pass.set_bind_group(0, &bind_groups.fft, &[]);
+        pass.dispatch_workgroups(n, cascades, 1);
+    });
+    stage("ocean/fft_columns", &mut |pass| {
+        pass.set_pipeline(fft_columns);
+        pass.set_bind_group(0, &bind_groups.fft, &[]);
+        pass.dispatch_workgroups(n, cascades, 1);
+    });
+    stage("ocean/assemble", &mut |pass| {
+        pass.set_pipeline(assemble);
+        pass.set_bind_group(0, &bind_groups.assemble, &[]);
         pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
-    }
-
-    pass.set_bind_group(0, &bind_groups.fft, &[]);
-    pass.set_pipeline(fft_rows);
-    pass.dispatch_workgroups(n, cascades, 1);
-    pass.set_pipeline(fft_columns);
-    pass.dispatch_workgroups(n, cascades, 1);
-
-    pass.set_pipeline(assemble);
-    pass.set_bind_group(0, &bind_groups.assemble, &[]);
-    pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
-
-    pass.set_pipeline(mips);
-    for (group, size) in &bind_groups.mips {
-        let groups = size.div_ceil(TEXEL_WORKGROUP_SIZE);
-        pass.set_bind_group(0, group, &[]);
-        pass.dispatch_workgroups(groups, groups, cascades);
-    }
+    });
+    stage("ocean/mips", &mut |pass| {
+        pass.set_pipeline(mips);
+        for (group, size) in &bind_groups.mips {
+            let groups = size.div_ceil(TEXEL_WORKGROUP_SIZE);
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(groups, groups, cascades);
+        }
+    });
 }

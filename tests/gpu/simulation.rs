@@ -483,3 +483,82 @@ fn initial_spectrum_runs_only_when_its_settings_change() {
     assert_eq!(readback.displacement.width, 128);
     compare_with_reference(&readback, &changed, REFERENCE_TOLERANCE);
 }
+
+#[test]
+fn every_stage_reports_its_time_to_render_diagnostics() {
+    use bevy::{diagnostic::DiagnosticsStore, render::diagnostic::RenderDiagnosticsPlugin};
+    // Small on a software rasteriser; the H100 target configuration on a real GPU.
+    let software = crate::harness::chosen_adapter().is_software();
+    let (fft_size, tiles, frames) = if software {
+        (64, vec![120.0, 21.0], 20)
+    } else {
+        (512, vec![1000.0, 160.0, 26.0, 4.3], 300)
+    };
+    let settings = OceanSettings {
+        fft_size,
+        cascades: tiles
+            .into_iter()
+            .map(|tile_length| OceanCascade { tile_length })
+            .collect(),
+        ..test_settings()
+    };
+    let mut app = GpuApp::new(|app| {
+        app.insert_resource(settings)
+            .add_plugins((OceanPlugin, RenderDiagnosticsPlugin));
+    });
+    wait_for_simulation(&mut app);
+    let timestamps = app
+        .render_world()
+        .resource::<bevy::render::renderer::RenderDevice>()
+        .features()
+        .contains(bevy::render::render_resource::WgpuFeatures::TIMESTAMP_QUERY);
+    let stages = ["fft_rows", "fft_columns", "assemble", "mips"];
+    let mut gpu_ms: Vec<Vec<f64>> = vec![Vec::new(); stages.len()];
+    for _ in 0..frames {
+        app.step(1);
+        let store = app.app.world().resource::<DiagnosticsStore>();
+        for (i, stage) in stages.iter().enumerate() {
+            let path = format!("render/ocean/{stage}/elapsed_gpu");
+            if let Some(value) = store
+                .iter()
+                .find(|d| d.path().as_str() == path)
+                .and_then(|d| d.measurement())
+            {
+                gpu_ms[i].push(value.value);
+            }
+        }
+    }
+    let store = app.app.world().resource::<DiagnosticsStore>();
+    let paths: Vec<&str> = store.iter().map(|d| d.path().as_str()).collect();
+    for stage in stages {
+        let cpu = format!("render/ocean/{stage}/elapsed_cpu");
+        assert!(
+            paths.contains(&cpu.as_str()),
+            "no {cpu} diagnostic in {paths:?}"
+        );
+    }
+    if timestamps {
+        let mut total = 0.0;
+        for (stage, samples) in stages.iter().zip(&mut gpu_ms) {
+            assert!(!samples.is_empty(), "no GPU time for {stage}");
+            samples.sort_by(f64::total_cmp);
+            let median = samples[samples.len() / 2];
+            let p95 = samples[samples.len() * 95 / 100];
+            total += median;
+            eprintln!(
+                "GPU time {stage}: median {:.1} µs, p95 {:.1} µs ({} samples, N = {fft_size}, {} cascades, {})",
+                median * 1000.0,
+                p95 * 1000.0,
+                samples.len(),
+                app.app.world().resource::<OceanSettings>().cascades.len(),
+                crate::harness::chosen_adapter().name
+            );
+        }
+        eprintln!(
+            "GPU time per step (sum of medians): {:.1} µs",
+            total * 1000.0
+        );
+    } else {
+        eprintln!("the adapter has no TIMESTAMP_QUERY: GPU times not measured");
+    }
+}
