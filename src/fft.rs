@@ -85,6 +85,76 @@ pub fn stockham_inverse<T: FftNum>(line: &mut [Complex<T>], twiddles: &[Complex<
     line.copy_from_slice(&src);
 }
 
+/// One entry of the radix-2 butterfly table: `out[i] = in[a] + w · in[b]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Butterfly {
+    /// The signed twiddle w (the bottom half of a butterfly carries −w), from f64.
+    pub twiddle: [f32; 2],
+    /// Index of the term without twiddle.
+    pub a: u32,
+    /// Index of the term with twiddle.
+    pub b: u32,
+}
+
+fn bit_reverse(i: u32, bits: u32) -> u32 {
+    i.reverse_bits() >> (32 - bits)
+}
+
+/// The butterfly table of the baseline multi-pass radix-2 FFT (decimation in time, the
+/// "butterfly texture" of the design's own implementation and of most GPU FFT oceans):
+/// `log₂N` stages × N entries, stage-major. Stage 0 reads the input in bit-reversed order, so
+/// the result comes out in natural order. One dispatch per stage per axis.
+///
+/// This is the baseline the Stockham kernel is measured against, not the default: it moves
+/// every field through memory once per stage instead of twice per axis.
+pub fn butterfly_table(n: u32) -> Vec<Butterfly> {
+    let bits = n.ilog2();
+    let mut table = Vec::with_capacity((n * bits) as usize);
+    for stage in 0..bits {
+        let span = 1u32 << stage;
+        for i in 0..n {
+            let k = i % (2 * span);
+            let group = i - k;
+            let (a, b, m, sign) = if k < span {
+                (group + k, group + k + span, k, 1.0)
+            } else {
+                (group + k - span, group + k, k - span, -1.0)
+            };
+            let angle = TAU * f64::from(m) / f64::from(2 * span);
+            let (s, c) = angle.sin_cos();
+            let (a, b) = if stage == 0 {
+                (bit_reverse(a, bits), bit_reverse(b, bits))
+            } else {
+                (a, b)
+            };
+            table.push(Butterfly {
+                twiddle: [(sign * c) as f32, (sign * s) as f32],
+                a,
+                b,
+            });
+        }
+    }
+    table
+}
+
+/// Unnormalised inverse FFT of one line by the baseline radix-2 passes and their table.
+pub fn radix2_inverse(line: &mut [Complex64], table: &[Butterfly]) {
+    let n = line.len();
+    let mut src = line.to_vec();
+    let mut dst = vec![Complex64::new(0.0, 0.0); n];
+    for stage in table.chunks_exact(n) {
+        for (out, butterfly) in dst.iter_mut().zip(stage) {
+            let w = Complex64::new(
+                f64::from(butterfly.twiddle[0]),
+                f64::from(butterfly.twiddle[1]),
+            );
+            *out = src[butterfly.a as usize] + w * src[butterfly.b as usize];
+        }
+        std::mem::swap(&mut src, &mut dst);
+    }
+    line.copy_from_slice(&src);
+}
+
 /// The twiddles of [`twiddles`] as f64 complex numbers (for the f64 mirror).
 pub fn twiddles_f64(n: u32) -> Vec<Complex64> {
     (0..n / 2)
@@ -151,6 +221,22 @@ mod tests {
                 relative < bound,
                 "n = {n}: relative L2 {relative:e} ≥ {bound:e}"
             );
+        }
+    }
+
+    #[test]
+    fn radix2_baseline_matches_rustfft() {
+        let mut planner = FftPlanner::<f64>::new();
+        for n in FFT_SIZES.iter().copied().chain([2, 4, 8, 16, 32]) {
+            let input = signal(n as usize);
+            let mut expected = input.clone();
+            planner.plan_fft_inverse(n as usize).process(&mut expected);
+            let mut got = input;
+            radix2_inverse(&mut got, &butterfly_table(n));
+            for (a, b) in got.iter().zip(&expected) {
+                // The table's twiddles are f32: error ~ ε_f32 · log₂N relative.
+                assert!((a - b).norm() < 1e-5 * f64::from(n), "n = {n}: {a} vs {b}");
+            }
         }
     }
 

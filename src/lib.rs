@@ -55,7 +55,9 @@ use bevy::prelude::*;
 /// Everything most apps need: `use bevy_ocean::prelude::*`.
 pub mod prelude {
     pub use crate::OceanPlugin;
-    pub use crate::settings::{OceanCascade, OceanDepth, OceanFoamSettings, OceanSettings};
+    pub use crate::settings::{
+        OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFoamSettings, OceanSettings,
+    };
     pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision};
 }
 

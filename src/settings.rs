@@ -92,6 +92,18 @@ impl Default for OceanFoamSettings {
     }
 }
 
+/// The GPU FFT algorithm.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect, Serialize, Deserialize)]
+pub enum OceanFftAlgorithm {
+    /// Radix-2 Stockham in workgroup memory, one dispatch per axis, evolution fused into the
+    /// first pass (the default, and the fast one).
+    #[default]
+    Stockham,
+    /// The multi-pass radix-2 FFT with a butterfly table, one dispatch per stage per axis: the
+    /// design's own implementation, kept as the benchmark baseline.
+    Radix2Baseline,
+}
+
 /// Every parameter of the wave simulation. Insert it as a resource before or after adding
 /// `OceanPlugin`; change it at any time: what depends on a change is rebuilt, nothing else.
 #[derive(Resource, Clone, Debug, PartialEq, Reflect, Serialize, Deserialize)]
@@ -140,6 +152,8 @@ pub struct OceanSettings {
     pub samples_per_wavelength: f32,
     /// The cascades, 1 to 4, longest tile first. Default 500 m, 85 m, 13 m.
     pub cascades: Vec<OceanCascade>,
+    /// The GPU FFT algorithm. Default [`OceanFftAlgorithm::Stockham`].
+    pub fft_algorithm: OceanFftAlgorithm,
     /// Foam.
     pub foam: OceanFoamSettings,
 }
@@ -166,6 +180,7 @@ impl Default for OceanSettings {
             cascades: [500.0, 85.0, 13.0]
                 .map(|tile_length| OceanCascade { tile_length })
                 .to_vec(),
+            fft_algorithm: OceanFftAlgorithm::Stockham,
             foam: OceanFoamSettings::default(),
         }
     }

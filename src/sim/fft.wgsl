@@ -13,15 +13,10 @@
 // The transform is the radix-2 Stockham autosort FFT of src/fft.rs (`stockham_inverse`, its CPU
 // mirror), in two ping-pong lines of workgroup memory, with f64-derived twiddles e^{+2πi m/N}.
 
-#import bevy_ocean::types::{
-    OceanSpectrumParams, OceanFrame, N, HALF_N, TAU, signed_index, fft_index, texel_index,
-    complex_mul,
-}
+#import bevy_ocean::types::{N, HALF_N, fft_index, complex_mul}
+#import bevy_ocean::evolve::{frame, evolved_amplitude, wave_vector, packed_field}
 
-@group(0) @binding(0) var<uniform> params: OceanSpectrumParams;
-@group(0) @binding(1) var<uniform> frame: OceanFrame;
-@group(0) @binding(2) var<storage, read> h0: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read> frequency_index: array<u32>;
+// Bindings 0–3 (params, frame, h0, frequency_index) are declared in evolve.wgsl.
 @group(0) @binding(4) var<storage, read> twiddles: array<vec2<f32>>;
 @group(0) @binding(5) var<storage, read_write> fields: array<vec2<f32>>;
 
@@ -29,8 +24,6 @@ const WORKGROUP: u32 = #{FFT_WORKGROUP_SIZE}u;
 const LOG2_N: u32 = #{LOG2_FFT_SIZE}u;
 // Elements of a line each invocation owns.
 const PER_INVOCATION: u32 = #{FFT_SIZE}u / #{FFT_WORKGROUP_SIZE}u;
-// 2π / 2³²: a phase in signed 32-bit turns to radians.
-const TURN_TO_RADIANS: f32 = 1.4629180792671596e-9;
 
 var<workgroup> line_a: array<vec2<f32>, #{FFT_SIZE}>;
 var<workgroup> line_b: array<vec2<f32>, #{FFT_SIZE}>;
@@ -73,32 +66,6 @@ fn result(i: u32) -> vec2<f32> {
     return line_b[i];
 }
 
-// The packed spectrum of field f at wave vector k from ĥ.
-fn packed_field(f: u32, h: vec2<f32>, k: vec2<f32>) -> vec2<f32> {
-    let k_len = length(k);
-    let inv_k = select(0.0, 1.0 / k_len, k_len > 0.0);
-    // i·z = (−z.y, z.x)
-    let ih = vec2(-h.y, h.x);
-    switch f {
-        case 0u: {
-            // h + i(−k_x k_z / k) ĥ
-            return h + ih * (-k.x * k.y * inv_k);
-        }
-        case 1u: {
-            // i k_x ĥ + i (i k_z ĥ) = i k_x ĥ − k_z ĥ
-            return ih * k.x - h * k.y;
-        }
-        case 2u: {
-            // i (k_x/k) ĥ − (k_z/k) ĥ
-            return (ih * k.x - h * k.y) * inv_k;
-        }
-        default: {
-            // (−k_x²/k) ĥ + i (−k_z²/k) ĥ
-            return h * (-k.x * k.x * inv_k) + ih * (-k.y * k.y * inv_k);
-        }
-    }
-}
-
 @compute @workgroup_size(#{FFT_WORKGROUP_SIZE}, 1, 1)
 fn fft_rows(
     @builtin(workgroup_id) group: vec3<u32>,
@@ -107,27 +74,14 @@ fn fft_rows(
     let row = group.x;
     let c = group.y;
     let local = local_id.x;
-    let cascade = params.cascades[c];
-    let m = signed_index(row);
 
     // Evolve the invocation's bins once; keep ĥ and k⃗ in registers for every field.
     var h: array<vec2<f32>, PER_INVOCATION>;
     var k: array<vec2<f32>, PER_INVOCATION>;
     for (var e = 0u; e < PER_INVOCATION; e++) {
         let x = local + e * WORKGROUP;
-        let n = signed_index(x);
-        let r2 = u32(n * n + m * m);
-        var index = 0u;
-        if r2 < params.frequency_table_len {
-            index = frequency_index[c * params.frequency_table_len + r2];
-        }
-        let phase = f32(bitcast<i32>(index * frame.ticks)) * TURN_TO_RADIANS;
-        let rotation = vec2(cos(phase), sin(phase));
-        let spectrum = h0[texel_index(c, x, row)];
-        // h₀ e^{−iφ} + conj(h₀(−k)) e^{iφ}
-        h[e] = complex_mul(spectrum.xy, vec2(rotation.x, -rotation.y))
-            + complex_mul(spectrum.zw, rotation);
-        k[e] = vec2(f32(n), f32(m)) * cascade.delta_k;
+        h[e] = evolved_amplitude(c, x, row);
+        k[e] = wave_vector(c, x, row);
     }
 
     for (var f = 0u; f < frame.field_count; f++) {

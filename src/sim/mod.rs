@@ -140,8 +140,10 @@ impl Plugin for OceanSimulationPlugin {
     fn build(&self, app: &mut App) {
         load_shader_library!(app, "types.wgsl");
         load_shader_library!(app, "spectrum.wgsl");
+        load_shader_library!(app, "evolve.wgsl");
         embedded_asset!(app, "initial_spectrum.wgsl");
         embedded_asset!(app, "fft.wgsl");
+        embedded_asset!(app, "fft_radix2.wgsl");
         embedded_asset!(app, "assemble.wgsl");
         embedded_asset!(app, "mips.wgsl");
 

@@ -26,10 +26,8 @@ pub fn ocean_simulation(
     if ids.fft_size != buffers.fft_size || bind_groups.fft_size != buffers.fft_size {
         return;
     }
-    let (Some(initial_spectrum), Some(fft_rows), Some(fft_columns), Some(assemble), Some(mips)) = (
+    let (Some(initial_spectrum), Some(assemble), Some(mips)) = (
         cache.get_compute_pipeline(ids.initial_spectrum),
-        cache.get_compute_pipeline(ids.fft_rows),
-        cache.get_compute_pipeline(ids.fft_columns),
         cache.get_compute_pipeline(ids.assemble),
         cache.get_compute_pipeline(ids.mips),
     ) else {
@@ -67,16 +65,47 @@ pub fn ocean_simulation(
             pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
         });
     }
-    stage("ocean/fft_rows", &mut |pass| {
-        pass.set_pipeline(fft_rows);
-        pass.set_bind_group(0, &bind_groups.fft, &[]);
-        pass.dispatch_workgroups(n, cascades, 1);
-    });
-    stage("ocean/fft_columns", &mut |pass| {
-        pass.set_pipeline(fft_columns);
-        pass.set_bind_group(0, &bind_groups.fft, &[]);
-        pass.dispatch_workgroups(n, cascades, 1);
-    });
+    let pipeline = |id| cache.get_compute_pipeline(id);
+    match (&buffers.radix2, &bind_groups.radix2) {
+        (Some(radix2), Some([to_scratch, to_fields])) => {
+            let (Some(radix2_evolve), Some(radix2_butterfly)) =
+                (pipeline(ids.radix2_evolve), pipeline(ids.radix2_butterfly))
+            else {
+                return;
+            };
+            // The baseline: evolve, then one dispatch per stage per axis, ping-ponging.
+            stage("ocean/fft_radix2_evolve", &mut |pass| {
+                pass.set_pipeline(radix2_evolve);
+                pass.set_bind_group(0, to_fields, &[radix2.offsets[0]]);
+                pass.dispatch_workgroups(texel_groups, texel_groups, 4 * cascades);
+            });
+            stage("ocean/fft_radix2_stages", &mut |pass| {
+                pass.set_pipeline(radix2_butterfly);
+                for (i, &offset) in radix2.offsets.iter().enumerate() {
+                    let group = if i % 2 == 0 { to_scratch } else { to_fields };
+                    pass.set_bind_group(0, group, &[offset]);
+                    pass.dispatch_workgroups(texel_groups, texel_groups, 4 * cascades);
+                }
+            });
+        }
+        _ => {
+            let (Some(fft_rows), Some(fft_columns)) =
+                (pipeline(ids.fft_rows), pipeline(ids.fft_columns))
+            else {
+                return;
+            };
+            stage("ocean/fft_rows", &mut |pass| {
+                pass.set_pipeline(fft_rows);
+                pass.set_bind_group(0, &bind_groups.fft, &[]);
+                pass.dispatch_workgroups(n, cascades, 1);
+            });
+            stage("ocean/fft_columns", &mut |pass| {
+                pass.set_pipeline(fft_columns);
+                pass.set_bind_group(0, &bind_groups.fft, &[]);
+                pass.dispatch_workgroups(n, cascades, 1);
+            });
+        }
+    }
     stage("ocean/assemble", &mut |pass| {
         pass.set_pipeline(assemble);
         pass.set_bind_group(0, &bind_groups.assemble, &[]);

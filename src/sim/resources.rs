@@ -22,7 +22,7 @@ use bevy::{
 use super::{ExtractedOcean, OceanTexturePrecision};
 use crate::{
     fft::{twiddles, workgroup_size},
-    settings::{MAX_CASCADES, OceanSettings},
+    settings::{MAX_CASCADES, OceanFftAlgorithm, OceanSettings},
     spectrum::{
         noise::SECOND_UNIFORM_SALT,
         phase::{frequency_index_table, frequency_table_len, time_ticks},
@@ -176,6 +176,19 @@ pub enum OceanPass {
     Assemble,
     /// `mips.wgsl`.
     Mips,
+    /// `fft_radix2.wgsl`, `evolve` (baseline FFT).
+    Radix2Evolve,
+    /// `fft_radix2.wgsl`, `butterfly` (baseline FFT).
+    Radix2Butterfly,
+}
+
+/// One stage of the baseline radix-2 FFT (`RadixStage` in `fft_radix2.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuRadixStage {
+    /// Stage, 0..log₂N.
+    pub stage: u32,
+    /// 0: along x, 1: along z.
+    pub axis: u32,
 }
 
 /// Key of a specialised simulation pipeline.
@@ -198,6 +211,9 @@ pub struct OceanPipelines {
     pub assemble_layout: BindGroupLayoutDescriptor,
     /// `mips.wgsl`.
     pub mips_layout: BindGroupLayoutDescriptor,
+    /// `fft_radix2.wgsl`.
+    pub radix2_layout: BindGroupLayoutDescriptor,
+    radix2_shader: Handle<Shader>,
     initial_spectrum_shader: Handle<Shader>,
     fft_shader: Handle<Shader>,
     assemble_shader: Handle<Shader>,
@@ -264,6 +280,23 @@ impl FromWorld for OceanPipelines {
                     ),
                 ),
             ),
+            radix2_layout: BindGroupLayoutDescriptor::new(
+                "ocean_fft_radix2_layout",
+                &BindGroupLayoutEntries::sequential(
+                    ShaderStages::COMPUTE,
+                    (
+                        uniform_buffer::<GpuOceanSpectrumParams>(false),
+                        uniform_buffer::<GpuOceanFrame>(false),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_read_only_sized(false, None),
+                        storage_buffer_sized(false, None),
+                        uniform_buffer::<GpuRadixStage>(true),
+                    ),
+                ),
+            ),
+            radix2_shader: load_embedded_asset!(world, "fft_radix2.wgsl"),
             initial_spectrum_shader: load_embedded_asset!(world, "initial_spectrum.wgsl"),
             fft_shader: load_embedded_asset!(world, "fft.wgsl"),
             assemble_shader: load_embedded_asset!(world, "assemble.wgsl"),
@@ -316,6 +349,18 @@ impl SpecializedComputePipeline for OceanPipelines {
                 "main",
             ),
             OceanPass::Mips => ("ocean_mips", &self.mips_layout, &self.mips_shader, "main"),
+            OceanPass::Radix2Evolve => (
+                "ocean_fft_radix2_evolve",
+                &self.radix2_layout,
+                &self.radix2_shader,
+                "evolve",
+            ),
+            OceanPass::Radix2Butterfly => (
+                "ocean_fft_radix2_butterfly",
+                &self.radix2_layout,
+                &self.radix2_shader,
+                "butterfly",
+            ),
         };
         ComputePipelineDescriptor {
             label: Some(label.into()),
@@ -345,20 +390,23 @@ pub struct OceanPipelineIds {
     pub assemble: CachedComputePipelineId,
     /// Mips.
     pub mips: CachedComputePipelineId,
+    /// Baseline FFT: evolution.
+    pub radix2_evolve: CachedComputePipelineId,
+    /// Baseline FFT: one butterfly stage.
+    pub radix2_butterfly: CachedComputePipelineId,
 }
 
 impl OceanPipelineIds {
-    /// Whether every pipeline has compiled.
-    pub fn ready(&self, cache: &PipelineCache) -> bool {
-        [
-            self.initial_spectrum,
-            self.fft_rows,
-            self.fft_columns,
-            self.assemble,
-            self.mips,
-        ]
-        .into_iter()
-        .all(|id| cache.get_compute_pipeline(id).is_some())
+    /// Whether every pipeline the chosen FFT algorithm uses has compiled.
+    pub fn ready(&self, cache: &PipelineCache, algorithm: OceanFftAlgorithm) -> bool {
+        let fft = match algorithm {
+            OceanFftAlgorithm::Stockham => [self.fft_rows, self.fft_columns],
+            OceanFftAlgorithm::Radix2Baseline => [self.radix2_evolve, self.radix2_butterfly],
+        };
+        [self.initial_spectrum, self.assemble, self.mips]
+            .into_iter()
+            .chain(fft)
+            .all(|id| cache.get_compute_pipeline(id).is_some())
     }
 }
 
@@ -387,6 +435,8 @@ pub fn queue_ocean_pipelines(
         fft_columns: id(OceanPass::FftColumns),
         assemble: id(OceanPass::Assemble),
         mips: id(OceanPass::Mips),
+        radix2_evolve: id(OceanPass::Radix2Evolve),
+        radix2_butterfly: id(OceanPass::Radix2Butterfly),
     });
 }
 
@@ -413,6 +463,8 @@ pub struct OceanBuffers {
     pub fields: Buffer,
     /// Foam coverage, f32 per texel per cascade.
     pub foam_state: Buffer,
+    /// Buffers of the baseline radix-2 FFT, only while it is selected.
+    pub radix2: Option<Radix2Buffers>,
     /// The initial spectrum must be (re)computed: set when its inputs change, cleared on the
     /// frame the passes can run.
     pub spectrum_pending: bool,
@@ -420,6 +472,47 @@ pub struct OceanBuffers {
     pub run_initial_spectrum: bool,
     last_params: Option<GpuOceanSpectrumParams>,
     last_frequency_key: Option<FrequencyKey>,
+}
+
+/// Buffers of the baseline radix-2 FFT.
+pub struct Radix2Buffers {
+    /// Ping-pong partner of `fields`.
+    pub scratch: Buffer,
+    /// The butterfly table (`fft::butterfly_table`), 16 bytes per entry.
+    pub butterflies: Buffer,
+    /// One [`GpuRadixStage`] per dispatch (rows then columns), at dynamic offsets.
+    pub stages: DynamicUniformBuffer<GpuRadixStage>,
+    /// The dynamic offset of each dispatch, in order.
+    pub offsets: Vec<u32>,
+}
+
+impl Radix2Buffers {
+    fn new(device: &RenderDevice, queue: &RenderQueue, n: u32, fields_size: u64) -> Self {
+        let table: Vec<u8> = crate::fft::butterfly_table(n)
+            .iter()
+            .flat_map(|b| [b.twiddle[0].to_bits(), b.twiddle[1].to_bits(), b.a, b.b])
+            .flat_map(u32::to_le_bytes)
+            .collect();
+        let butterflies = device.create_buffer_with_data(&BufferInitDescriptor {
+            label: Some("ocean_fft_radix2_butterflies"),
+            contents: &table,
+            usage: BufferUsages::STORAGE,
+        });
+        let mut stages = DynamicUniformBuffer::default();
+        let mut offsets = Vec::new();
+        for axis in 0..2 {
+            for stage in 0..n.ilog2() {
+                offsets.push(stages.push(&GpuRadixStage { stage, axis }));
+            }
+        }
+        stages.write_buffer(device, queue);
+        Self {
+            scratch: storage(device, "ocean_fft_radix2_scratch", fields_size),
+            butterflies,
+            stages,
+            offsets,
+        }
+    }
 }
 
 /// What the frequency-index table depends on.
@@ -486,6 +579,7 @@ impl OceanBuffers {
             fields: storage(device, "ocean_fields", texels * 4 * 8),
             // Zeroed by wgpu: a new ocean starts without foam.
             foam_state: storage(device, "ocean_foam_state", texels * 4),
+            radix2: None,
             spectrum_pending: true,
             run_initial_spectrum: false,
             last_params: None,
@@ -550,6 +644,18 @@ pub fn prepare_ocean_buffers(
         buffers.last_frequency_key = Some(key);
     }
 
+    let use_radix2 = settings.fft_algorithm == OceanFftAlgorithm::Radix2Baseline;
+    if use_radix2 && buffers.radix2.is_none() {
+        buffers.radix2 = Some(Radix2Buffers::new(
+            &device,
+            &queue,
+            n,
+            buffers.fields.size(),
+        ));
+    } else if !use_radix2 {
+        buffers.radix2 = None;
+    }
+
     buffers.frame.set(GpuOceanFrame::new(
         settings,
         ocean.clock.seconds,
@@ -576,6 +682,8 @@ pub struct OceanBindGroups {
     pub assemble: BindGroup,
     /// One per mip level ≥ 1, with the level's size.
     pub mips: Vec<(BindGroup, u32)>,
+    /// Baseline FFT: (source `fields`, target scratch) and (source scratch, target `fields`).
+    pub radix2: Option<[BindGroup; 2]>,
     /// FFT size of the buffers and textures they bind.
     pub fft_size: u32,
     key: BindGroupKey,
@@ -586,6 +694,7 @@ pub struct OceanBindGroups {
 struct BindGroupKey {
     buffers: [BufferId; 7],
     textures: [TextureId; 3],
+    radix2: Option<[BufferId; 3]>,
 }
 
 /// Creates the bind groups when a buffer or texture they bind was replaced, and decides
@@ -649,6 +758,10 @@ pub fn prepare_ocean_bind_groups(
             buffers.foam_state.id(),
         ],
         textures: textures.map(|t| t.texture.id()),
+        radix2: buffers
+            .radix2
+            .as_ref()
+            .and_then(|r| Some([r.scratch.id(), r.butterflies.id(), r.stages.buffer()?.id()])),
     };
     if !existing.is_some_and(|groups| groups.key == key) {
         commands.insert_resource(create_bind_groups(
@@ -656,7 +769,8 @@ pub fn prepare_ocean_bind_groups(
         ));
     }
 
-    if ids.is_some_and(|ids| ids.fft_size == buffers.fft_size && ids.ready(&cache)) {
+    let algorithm = ocean.settings.fft_algorithm;
+    if ids.is_some_and(|ids| ids.fft_size == buffers.fft_size && ids.ready(&cache, algorithm)) {
         let buffers = buffers.into_inner();
         buffers.run_initial_spectrum = buffers.spectrum_pending;
         buffers.spectrum_pending = false;
@@ -733,11 +847,35 @@ fn create_bind_groups(
             (group, (buffers.fft_size >> mip).max(1))
         })
         .collect();
+    let radix2 = buffers.radix2.as_ref().and_then(|radix2| {
+        let stages = radix2.stages.binding()?;
+        let group = |source: &Buffer, target: &Buffer| {
+            device.create_bind_group(
+                "ocean_fft_radix2",
+                &cache.get_bind_group_layout(&pipelines.radix2_layout),
+                &BindGroupEntries::sequential((
+                    params(),
+                    frame(),
+                    buffers.h0.as_entire_binding(),
+                    buffers.frequency_index.as_entire_binding(),
+                    radix2.butterflies.as_entire_binding(),
+                    source.as_entire_binding(),
+                    target.as_entire_binding(),
+                    stages.clone(),
+                )),
+            )
+        };
+        Some([
+            group(&buffers.fields, &radix2.scratch),
+            group(&radix2.scratch, &buffers.fields),
+        ])
+    });
     OceanBindGroups {
         initial_spectrum,
         fft,
         assemble,
         mips,
+        radix2,
         fft_size: buffers.fft_size,
         key,
     }

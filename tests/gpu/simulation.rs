@@ -232,6 +232,32 @@ fn fields_match_the_cpu_reference_at_n_64_and_256() {
 }
 
 #[test]
+fn radix2_baseline_matches_the_reference_and_switches_live() {
+    let settings = OceanSettings {
+        fft_algorithm: OceanFftAlgorithm::Radix2Baseline,
+        ..test_settings()
+    };
+    let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+    app.step(2);
+    let worst = compare_with_reference(&read(&app), &settings, REFERENCE_TOLERANCE);
+    eprintln!("radix-2 baseline: worst relative L2 error {worst:.2e}");
+    for algorithm in [
+        OceanFftAlgorithm::Stockham,
+        OceanFftAlgorithm::Radix2Baseline,
+    ] {
+        let switched = OceanSettings {
+            fft_algorithm: algorithm,
+            fft_size: 128,
+            ..settings.clone()
+        };
+        app.app.insert_resource(switched.clone());
+        wait_for_simulation(&mut app);
+        app.step(1);
+        compare_with_reference(&read(&app), &switched, REFERENCE_TOLERANCE);
+    }
+}
+
+#[test]
 fn half_precision_fields_match_within_f16_rounding() {
     let settings = test_settings();
     let mut app = ocean_app_with(
@@ -486,7 +512,6 @@ fn initial_spectrum_runs_only_when_its_settings_change() {
 
 #[test]
 fn every_stage_reports_its_time_to_render_diagnostics() {
-    use bevy::{diagnostic::DiagnosticsStore, render::diagnostic::RenderDiagnosticsPlugin};
     // Small on a software rasteriser; the H100 target configuration on a real GPU.
     let software = crate::harness::chosen_adapter().is_software();
     let (fft_size, tiles, frames) = if software {
@@ -502,6 +527,22 @@ fn every_stage_reports_its_time_to_render_diagnostics() {
             .collect(),
         ..test_settings()
     };
+    for algorithm in [
+        OceanFftAlgorithm::Stockham,
+        OceanFftAlgorithm::Radix2Baseline,
+    ] {
+        let settings = OceanSettings {
+            fft_algorithm: algorithm,
+            ..settings.clone()
+        };
+        stage_times(settings, frames);
+    }
+}
+
+fn stage_times(settings: OceanSettings, frames: u32) {
+    use bevy::{diagnostic::DiagnosticsStore, render::diagnostic::RenderDiagnosticsPlugin};
+    let fft_size = settings.fft_size;
+    let algorithm = settings.fft_algorithm;
     let mut app = GpuApp::new(|app| {
         app.insert_resource(settings)
             .add_plugins((OceanPlugin, RenderDiagnosticsPlugin));
@@ -512,7 +553,12 @@ fn every_stage_reports_its_time_to_render_diagnostics() {
         .resource::<bevy::render::renderer::RenderDevice>()
         .features()
         .contains(bevy::render::render_resource::WgpuFeatures::TIMESTAMP_QUERY);
-    let stages = ["fft_rows", "fft_columns", "assemble", "mips"];
+    let stages: &[&str] = match algorithm {
+        OceanFftAlgorithm::Stockham => &["fft_rows", "fft_columns", "assemble", "mips"],
+        OceanFftAlgorithm::Radix2Baseline => {
+            &["fft_radix2_evolve", "fft_radix2_stages", "assemble", "mips"]
+        }
+    };
     let mut gpu_ms: Vec<Vec<f64>> = vec![Vec::new(); stages.len()];
     for _ in 0..frames {
         app.step(1);
@@ -546,7 +592,7 @@ fn every_stage_reports_its_time_to_render_diagnostics() {
             let p95 = samples[samples.len() * 95 / 100];
             total += median;
             eprintln!(
-                "GPU time {stage}: median {:.1} µs, p95 {:.1} µs ({} samples, N = {fft_size}, {} cascades, {})",
+                "{algorithm:?} GPU time {stage}: median {:.1} µs, p95 {:.1} µs ({} samples, N = {fft_size}, {} cascades, {})",
                 median * 1000.0,
                 p95 * 1000.0,
                 samples.len(),
@@ -555,7 +601,7 @@ fn every_stage_reports_its_time_to_render_diagnostics() {
             );
         }
         eprintln!(
-            "GPU time per step (sum of medians): {:.1} µs",
+            "{algorithm:?} GPU time per step (sum of medians): {:.1} µs",
             total * 1000.0
         );
     } else {

@@ -1,0 +1,68 @@
+// The evolved spectrum of one bin and the spectra of the packed fields. Import-only library,
+// shared by the Stockham FFT (fft.wgsl) and the baseline radix-2 FFT (fft_radix2.wgsl), which
+// bind the same four resources at bindings 0–3.
+//
+// ĥ(k⃗, t) = h₀(k⃗) e^{−iφ} + conj(h₀(−k⃗)) e^{iφ}, φ = n·ticks (mod 2³², exact): see
+// src/spectrum/phase.rs and src/reference.rs, the CPU reference.
+
+#define_import_path bevy_ocean::evolve
+
+#import bevy_ocean::types::{
+    OceanSpectrumParams, OceanFrame, signed_index, texel_index, complex_mul,
+}
+
+@group(0) @binding(0) var<uniform> params: OceanSpectrumParams;
+@group(0) @binding(1) var<uniform> frame: OceanFrame;
+@group(0) @binding(2) var<storage, read> h0: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> frequency_index: array<u32>;
+
+// 2π / 2³²: a phase in signed 32-bit turns to radians.
+const TURN_TO_RADIANS: f32 = 1.4629180792671596e-9;
+
+// k⃗ of bin (x, y) of cascade c, rad/m.
+fn wave_vector(c: u32, x: u32, y: u32) -> vec2<f32> {
+    return vec2(f32(signed_index(x)), f32(signed_index(y))) * params.cascades[c].delta_k;
+}
+
+// ĥ(k⃗, t) of bin (x, y) of cascade c at this frame's ticks.
+fn evolved_amplitude(c: u32, x: u32, y: u32) -> vec2<f32> {
+    let n = signed_index(x);
+    let m = signed_index(y);
+    let r2 = u32(n * n + m * m);
+    var index = 0u;
+    if r2 < params.frequency_table_len {
+        index = frequency_index[c * params.frequency_table_len + r2];
+    }
+    let phase = f32(bitcast<i32>(index * frame.ticks)) * TURN_TO_RADIANS;
+    let rotation = vec2(cos(phase), sin(phase));
+    let spectrum = h0[texel_index(c, x, y)];
+    // h₀ e^{−iφ} + conj(h₀(−k)) e^{iφ}
+    return complex_mul(spectrum.xy, vec2(rotation.x, -rotation.y)) + complex_mul(spectrum.zw, rotation);
+}
+
+// The spectrum of packed field f (0 = h + i ∂D_x/∂z, 1 = ∂h/∂x + i ∂h/∂z, 2 = D_x + i D_z,
+// 3 = ∂D_x/∂x + i ∂D_z/∂z) from ĥ at wave vector k.
+fn packed_field(f: u32, h: vec2<f32>, k: vec2<f32>) -> vec2<f32> {
+    let k_len = length(k);
+    let inv_k = select(0.0, 1.0 / k_len, k_len > 0.0);
+    // i·z = (−z.y, z.x)
+    let ih = vec2(-h.y, h.x);
+    switch f {
+        case 0u: {
+            // h + i(−k_x k_z / k) ĥ
+            return h + ih * (-k.x * k.y * inv_k);
+        }
+        case 1u: {
+            // i k_x ĥ + i (i k_z ĥ) = i k_x ĥ − k_z ĥ
+            return ih * k.x - h * k.y;
+        }
+        case 2u: {
+            // i (k_x/k) ĥ − (k_z/k) ĥ
+            return (ih * k.x - h * k.y) * inv_k;
+        }
+        default: {
+            // (−k_x²/k) ĥ + i (−k_z²/k) ĥ
+            return h * (-k.x * k.x * inv_k) + ih * (-k.y * k.y * inv_k);
+        }
+    }
+}

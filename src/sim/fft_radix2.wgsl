@@ -1,0 +1,61 @@
+// Baseline FFT pass: the multi-pass radix-2 FFT with a butterfly table, one dispatch per stage
+// per axis, as the design's own implementation and most GPU FFT oceans do. Selected by
+// `OceanSettings::fft_algorithm = Radix2Baseline`; it exists so the gain of the Stockham kernel
+// (fft.wgsl) is measured, not claimed. Produces the same packed fields in `fields`.
+//
+// - `evolve` (dispatch N/8 × N/8 × 4·cascades): the packed spectra into `fields`;
+// - `butterfly` (the same grid, 2 log₂N dispatches): one stage along the axis of `stage`,
+//   `destination[i] = source[a] + w · source[b]` with (w, a, b) from src/fft.rs `butterfly_table`.
+//   Stages ping-pong between `fields` and a scratch buffer; the count is even, so the result
+//   ends in `fields`.
+
+#import bevy_ocean::types::{N, fft_index, complex_mul}
+#import bevy_ocean::evolve::{params, frame, evolved_amplitude, wave_vector, packed_field}
+
+struct Butterfly {
+    twiddle: vec2<f32>,
+    a: u32,
+    b: u32,
+}
+
+struct RadixStage {
+    // 0..log₂N
+    stage: u32,
+    // 0: along x (rows), 1: along z (columns)
+    axis: u32,
+}
+
+// Bindings 0–3 (params, frame, h0, frequency_index) are declared in evolve.wgsl.
+@group(0) @binding(4) var<storage, read> butterflies: array<Butterfly>;
+@group(0) @binding(5) var<storage, read> source: array<vec2<f32>>;
+@group(0) @binding(6) var<storage, read_write> destination: array<vec2<f32>>;
+@group(0) @binding(7) var<uniform> pass_stage: RadixStage;
+
+@compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
+fn evolve(@builtin(global_invocation_id) id: vec3<u32>) {
+    let f = id.z % 4u;
+    let c = id.z / 4u;
+    if id.x >= N || id.y >= N || c >= params.cascade_count || f >= frame.field_count {
+        return;
+    }
+    let h = evolved_amplitude(c, id.x, id.y);
+    destination[fft_index(c, f, id.x, id.y)] = packed_field(f, h, wave_vector(c, id.x, id.y));
+}
+
+@compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
+fn butterfly(@builtin(global_invocation_id) id: vec3<u32>) {
+    let f = id.z % 4u;
+    let c = id.z / 4u;
+    if id.x >= N || id.y >= N || c >= params.cascade_count || f >= frame.field_count {
+        return;
+    }
+    if pass_stage.axis == 0u {
+        let fly = butterflies[pass_stage.stage * N + id.x];
+        destination[fft_index(c, f, id.x, id.y)] = source[fft_index(c, f, fly.a, id.y)]
+            + complex_mul(fly.twiddle, source[fft_index(c, f, fly.b, id.y)]);
+    } else {
+        let fly = butterflies[pass_stage.stage * N + id.y];
+        destination[fft_index(c, f, id.x, id.y)] = source[fft_index(c, f, id.x, fly.a)]
+            + complex_mul(fly.twiddle, source[fft_index(c, f, id.x, fly.b)]);
+    }
+}
