@@ -608,3 +608,79 @@ fn stage_times(settings: OceanSettings, frames: u32) {
         eprintln!("the adapter has no TIMESTAMP_QUERY: GPU times not measured");
     }
 }
+
+#[test]
+fn stress_random_changes_long_times_and_no_resource_growth() {
+    use bevy::render::{render_asset::RenderAssets, texture::GpuImage};
+    // Bounded for CI: 600 steps on lavapipe with a change every 5 steps.
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let base = OceanSettings {
+        fft_size: 64,
+        ..test_settings()
+    };
+    let mut app = ocean_app(base.clone(), Duration::from_secs_f64(1.0 / 60.0));
+    let images_at_start = app.app.world().resource::<Assets<Image>>().len();
+    let gpu_images_at_start = app
+        .render_world()
+        .resource::<RenderAssets<GpuImage>>()
+        .iter()
+        .count();
+    for step in 0..600u32 {
+        if step % 5 == 0 {
+            let mut pick = |lo: f64, hi: f64| lo + (hi - lo) * next();
+            let mut settings = base.clone();
+            settings.wind_speed = pick(0.0, 60.0) as f32;
+            settings.wind_direction = pick(-720.0, 720.0) as f32;
+            settings.choppiness = pick(0.0, 3.0) as f32;
+            settings.peak_enhancement = pick(1.0, 7.0) as f32;
+            settings.depth = if pick(0.0, 1.0) < 0.5 {
+                OceanDepth::Deep
+            } else {
+                OceanDepth::Finite(pick(0.0, 200.0) as f32)
+            };
+            settings.fft_size = if pick(0.0, 1.0) < 0.2 { 128 } else { 64 };
+            settings.foam.decay = pick(0.0, 100.0) as f32;
+            settings.time_scale = pick(-10.0, 10.0) as f32;
+            settings.fft_algorithm = if pick(0.0, 1.0) < 0.3 {
+                OceanFftAlgorithm::Radix2Baseline
+            } else {
+                OceanFftAlgorithm::Stockham
+            };
+            app.app.insert_resource(settings);
+            // Jump around in time, up to 30 days.
+            app.app.world_mut().resource_mut::<OceanClock>().seconds = pick(0.0, 30.0 * 86_400.0);
+        }
+        app.step(1);
+        if step % 50 == 49 {
+            let readback = read(&app);
+            for texture in [
+                &readback.displacement,
+                &readback.derivatives,
+                &readback.foam,
+            ] {
+                assert!(texture.all_finite(), "NaN or Inf at step {step}");
+            }
+        }
+    }
+    // Replaced textures are freed: as many images as at the start, main and render world.
+    app.step(3);
+    assert_eq!(
+        app.app.world().resource::<Assets<Image>>().len(),
+        images_at_start,
+        "main-world images leaked"
+    );
+    assert_eq!(
+        app.render_world()
+            .resource::<RenderAssets<GpuImage>>()
+            .iter()
+            .count(),
+        gpu_images_at_start,
+        "GPU images leaked"
+    );
+}
