@@ -141,7 +141,7 @@ pub struct GpuOceanFrame {
     pub foam_decay: f32,
     /// 1 when foam is simulated.
     pub foam_enabled: u32,
-    /// Packed complex fields the FFT computes, 1..=4.
+    /// Packed complex fields the FFT computes: 2 without chop (height, slopes), else 4.
     pub field_count: u32,
 }
 
@@ -158,7 +158,9 @@ impl GpuOceanFrame {
             foam_growth: (f64::from(foam.growth) * dt) as f32,
             foam_decay: (-f64::from(foam.decay) * dt).exp() as f32,
             foam_enabled: u32::from(foam.enabled),
-            field_count: 4,
+            // Without chop the displacement and its derivatives are zero: skip their two
+            // transforms (packed fields 2 and 3; ∂D_x/∂z rides along with h in field 0).
+            field_count: if settings.choppiness == 0.0 { 2 } else { 4 },
         }
     }
 }

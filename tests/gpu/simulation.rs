@@ -258,6 +258,58 @@ fn radix2_baseline_matches_the_reference_and_switches_live() {
 }
 
 #[test]
+fn zero_choppiness_skips_the_displacement_transforms() {
+    let settings = OceanSettings {
+        choppiness: 0.0,
+        ..test_settings()
+    };
+    for algorithm in [
+        OceanFftAlgorithm::Stockham,
+        OceanFftAlgorithm::Radix2Baseline,
+    ] {
+        let settings = OceanSettings {
+            fft_algorithm: algorithm,
+            ..settings.clone()
+        };
+        let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+        app.step(1);
+        let frame = app
+            .render_world()
+            .resource::<OceanBuffers>()
+            .frame
+            .get()
+            .field_count;
+        assert_eq!(frame, 2, "{algorithm:?}: {frame} packed fields transformed");
+        let readback = read(&app);
+        // No displacement, J = 1 exactly, the height still the reference's.
+        for c in 0..2 {
+            assert!(
+                readback
+                    .displacement
+                    .channel(c, 0)
+                    .iter()
+                    .all(|&v| v == 0.0)
+            );
+            assert!(
+                readback
+                    .displacement
+                    .channel(c, 2)
+                    .iter()
+                    .all(|&v| v == 0.0)
+            );
+            assert!(readback.foam.channel(c, 1).iter().all(|&j| j == 1.0));
+        }
+        let reference = reference_fields(&settings, readback.time);
+        let h = readback.displacement.channel(0, 1);
+        let error = relative_l2(&h, reference[0].get(Field::Height), 1.0);
+        assert!(
+            error < REFERENCE_TOLERANCE,
+            "{algorithm:?}: h error {error:.2e}"
+        );
+    }
+}
+
+#[test]
 fn half_precision_fields_match_within_f16_rounding() {
     let settings = test_settings();
     let mut app = ocean_app_with(
