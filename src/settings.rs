@@ -24,6 +24,9 @@ pub const PRESETS: [&str; 6] = [
     "long_swell",
 ];
 
+/// The loop period is at least this many peak periods (see `OceanSettings::loop_period`).
+pub const MIN_LOOPS_PER_PEAK: f64 = 32.0;
+
 /// Most cascades an ocean can have.
 pub const MAX_CASCADES: usize = 4;
 
@@ -69,7 +72,8 @@ impl Default for OceanCascade {
 #[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OceanFoamSettings {
-    /// Compute foam at all. Default true. Off drops the Jacobian fields and the foam update.
+    /// Compute foam at all. Default true. Off clears the foam (the Jacobian is still written:
+    /// the displacement derivatives it comes from shade the surface).
     pub enabled: bool,
     /// Jacobian below which foam forms, dimensionless, in [-1, 2]. Default 0.5 (1 is a flat sea,
     /// 0 a fold).
@@ -141,9 +145,9 @@ pub struct OceanSettings {
     pub seed: u32,
     /// Simulated seconds per real second, in [-10, 10]; 0 freezes the sea. Default 1.
     pub time_scale: f32,
-    /// Loop period T, s, in [60, 1 000 000]: the ocean repeats exactly after T. Wave frequencies
-    /// are rounded to multiples of 2π/T (error ≤ π/(T ω), 0.5 % for a 10 s wave at the default).
-    /// Default 1000.
+    /// Loop period T, s, in [60, 1 000 000] and at least 32 peak periods of the sea (raised with a
+    /// warning otherwise): the ocean repeats exactly after T. Wave frequencies are rounded to
+    /// multiples of 2π/T (error ≤ π/(T ω), 0.5 % for a 10 s wave at the default). Default 1000.
     pub loop_period: f32,
     /// Texels per side of every cascade (FFT size N): 64, 128, 256, 512 or 1024. Default 256.
     pub fft_size: u32,
@@ -351,6 +355,30 @@ impl OceanSettings {
                 .dedup_by(|a, b| a.tile_length == b.tile_length);
         }
         self.cascades.truncate(MAX_CASCADES);
+        // The loop period must resolve the sea's frequencies: quantised to 2π/T, the peak is off
+        // by at most T_p / (2T); at least MIN_LOOPS_PER_PEAK peak periods keep that under 1.6 %
+        // (a too-short loop freezes the longest waves at frequency 0).
+        let peak = JonswapParams::from_wind(
+            f64::from(self.wind_speed),
+            f64::from(self.fetch),
+            f64::from(self.gravity),
+            1.0,
+        )
+        .peak_omega;
+        if peak.is_finite() {
+            let needed = (MIN_LOOPS_PER_PEAK * std::f64::consts::TAU / peak).min(1e6) as f32;
+            if self.loop_period < needed {
+                c.warn(
+                    "loop_period",
+                    format!(
+                        "{} s is too short for this sea (peak period {:.1} s); using {needed:.0} s",
+                        self.loop_period,
+                        std::f64::consts::TAU / peak
+                    ),
+                );
+                self.loop_period = needed.ceil();
+            }
+        }
         let foam = &mut self.foam;
         c.range(
             "foam.threshold",
@@ -489,6 +517,21 @@ mod tests {
                 .to_string()
                 .starts_with("OceanSettings.gravity: ")
         );
+    }
+
+    #[test]
+    fn loop_period_resolves_the_peak() {
+        let mut s = OceanSettings {
+            wind_speed: 60.0,
+            loop_period: 100.0,
+            ..Default::default()
+        };
+        let warnings = s.validate();
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert_eq!(warnings[0].field, "loop_period");
+        let peak_period = std::f64::consts::TAU / s.spectrum_params().jonswap.peak_omega;
+        assert!(f64::from(s.loop_period) >= MIN_LOOPS_PER_PEAK * peak_period);
+        assert!(s.validate().is_empty());
     }
 
     #[test]

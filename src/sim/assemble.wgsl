@@ -52,13 +52,14 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let dz_dz = lambda * packed[3].y;
     let jacobian = (1.0 + dx_dx) * (1.0 + dz_dz) - dx_dz * dx_dz;
 
+    // Disabled foam is cleared, so re-enabling it does not bring back old foam.
     var coverage = 0.0;
+    let at = texel_index(c, id.x, id.y);
     if frame.foam_enabled != 0u {
-        let at = texel_index(c, id.x, id.y);
         let grown = frame.foam_growth * max(0.0, frame.foam_threshold - jacobian);
         coverage = clamp(foam_state[at] * frame.foam_decay + grown, 0.0, 1.0);
-        foam_state[at] = coverage;
     }
+    foam_state[at] = coverage;
 
     let texel = vec2<i32>(id.xy);
     let layer = i32(c);

@@ -16,9 +16,6 @@
 @group(0) @binding(2) var<storage, read> h0: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> frequency_index: array<u32>;
 
-// 2π / 2³²: a phase in signed 32-bit turns to radians.
-const TURN_TO_RADIANS: f32 = 1.4629180792671596e-9;
-
 // k⃗ of bin (x, y) of cascade c, rad/m.
 fn wave_vector(c: u32, x: u32, y: u32) -> vec2<f32> {
     return vec2(f32(signed_index(x)), f32(signed_index(y))) * params.cascades[c].delta_k;
@@ -33,7 +30,7 @@ fn evolved_amplitude(c: u32, x: u32, y: u32) -> vec2<f32> {
     if r2 < params.frequency_table_len {
         index = frequency_index[c * params.frequency_table_len + r2];
     }
-    let phase = f32(bitcast<i32>(index * frame.ticks)) * TURN_TO_RADIANS;
+    let phase = f32(bitcast<i32>(index * frame.ticks)) * params.turn_to_radians;
     let rotation = vec2(cos(phase), sin(phase));
     let spectrum = h0[texel_index(c, x, y)];
     // h₀ e^{−iφ} + conj(h₀(−k)) e^{iφ}

@@ -18,11 +18,11 @@ fn amplitude(c: u32, n: i32, m: i32) -> vec2<f32> {
     if (n == 0 && m == 0) || abs(n) >= nyquist || abs(m) >= nyquist {
         return vec2(0.0);
     }
-    let k = vec2(f32(n), f32(m)) * cascade.delta_k;
-    let k_len = length(k);
-    if k_len < cascade.k_min || k_len >= cascade.k_max {
+    let r2 = u32(n * n + m * m);
+    if r2 < cascade.r2_min || r2 >= cascade.r2_max {
         return vec2(0.0);
     }
+    let k = vec2(f32(n), f32(m)) * cascade.delta_k;
     let dk = cascade.delta_k;
     let a = sqrt(directional_spectrum(k, params) * dk * dk * 0.5);
     return gaussian_pair(params.seed, c, n, m) * (a * 0.7071067811865476);

@@ -41,8 +41,8 @@ pub use resources::{
 };
 
 use crate::{
-    fft::{MAX_FFT_SIZE, workgroup_size, workgroup_storage_bytes},
-    settings::OceanSettings,
+    fft::{FFT_SIZES, MAX_FFT_SIZE, workgroup_size, workgroup_storage_bytes},
+    settings::{MAX_CASCADES, OceanSettings},
 };
 
 /// Precision of the simulation's output textures.
@@ -84,7 +84,8 @@ impl OceanTexturePrecision {
 ///
 /// The surface point above texel x⃗ is `x⃗ + (λD_x, h, λD_z)`; its tangents are
 /// `(1 + λ∂D_x/∂x, ∂h/∂x, λ∂D_x/∂z)` and `(λ∂D_x/∂z, ∂h/∂z, 1 + λ∂D_z/∂z)`.
-/// Replaced (new handles) when the FFT size or the cascade count changes.
+/// Replaced (new handles) when the FFT size or the cascade count changes; the format is fixed
+/// when the plugin starts.
 #[derive(Resource, Clone, Debug, Reflect)]
 #[reflect(Resource)]
 pub struct OceanImages {
@@ -153,6 +154,7 @@ impl Plugin for OceanSimulationPlugin {
             .register_type::<OceanClock>()
             .register_type::<OceanImages>()
             .register_type::<OceanTexturePrecision>()
+            .register_type::<OceanDeviceLimits>()
             .add_systems(
                 PostUpdate,
                 (
@@ -191,20 +193,35 @@ impl Plugin for OceanSimulationPlugin {
             }
         };
         app.insert_resource(precision);
-        // The textures exist from the first frame on, for materials built at startup.
+        if let Some(max_fft_size) = Self::start_render_world(app, precision) {
+            app.insert_resource(OceanDeviceLimits { max_fft_size });
+        }
+        // The textures exist from the first frame on, for materials built at startup (blank
+        // when the simulation cannot run on this device).
         app.world_mut()
             .run_system_cached(validate_ocean_settings)
             .ok();
         app.world_mut().run_system_cached(update_ocean_images).ok();
+    }
+}
 
-        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
-            return;
+impl OceanSimulationPlugin {
+    /// Adds the render-world resources and systems; returns the device's largest FFT size, or
+    /// `None` (with a warning) when the device cannot run the simulation.
+    fn start_render_world(app: &mut App, precision: OceanTexturePrecision) -> Option<u32> {
+        let render_app = app.get_sub_app_mut(RenderApp)?;
+        let max_fft_size = match check_device_support(render_app.world(), precision) {
+            Ok(max_fft_size) => max_fft_size,
+            Err(reason) => {
+                warn!("bevy_ocean: the wave simulation is disabled: {reason}");
+                return None;
+            }
         };
-        if let Err(reason) = check_device_support(render_app.world(), precision) {
-            warn!("bevy_ocean: the wave simulation is disabled: {reason}");
-            return;
+        if max_fft_size < MAX_FFT_SIZE {
+            info!("bevy_ocean: this device simulates FFT sizes up to {max_fft_size}");
         }
         render_app
+            .insert_resource(OceanDeviceLimits { max_fft_size })
             .insert_resource(precision)
             .init_gpu_resource::<resources::OceanPipelines>()
             .init_resource::<SpecializedComputePipelines<resources::OceanPipelines>>()
@@ -223,16 +240,18 @@ impl Plugin for OceanSimulationPlugin {
                     .in_set(RenderGraphSystems::Render)
                     .before(camera_driver),
             );
+        Some(max_fft_size)
     }
 }
 
-/// What the simulation needs of the device: compute shaders, storage textures of its format, and
-/// the FFT kernel's workgroup memory and invocations at the largest FFT size. WebGPU's default
-/// limits suffice (16 KiB, 256 invocations, 4 storage textures, 6 storage buffers).
+/// What the simulation needs of the device: compute shaders, storage textures of its format, 3
+/// storage textures and 5 storage buffers per stage; returns the largest FFT size whose kernel
+/// fits the workgroup memory and invocations and whose field buffer (4 cascades) fits one
+/// storage binding. WebGPU's default limits (16 KiB, 256 invocations, 128 MiB) allow 1024.
 fn check_device_support(
     render_world: &World,
     precision: OceanTexturePrecision,
-) -> Result<(), String> {
+) -> Result<u32, String> {
     let adapter = render_world.resource::<RenderAdapter>();
     if !adapter
         .get_downlevel_capabilities()
@@ -250,35 +269,81 @@ fn check_device_support(
         return Err(format!("{format:?} cannot be a storage texture"));
     }
     let limits = render_world.resource::<RenderDevice>().limits();
-    let needed_storage = workgroup_storage_bytes(MAX_FFT_SIZE);
-    let needed_invocations = workgroup_size(MAX_FFT_SIZE);
-    if limits.max_compute_workgroup_storage_size < needed_storage
-        || limits.max_compute_invocations_per_workgroup < needed_invocations
-        || limits.max_storage_textures_per_shader_stage < 3
-        || limits.max_storage_buffers_per_shader_stage < 4
+    if limits.max_storage_textures_per_shader_stage < 3
+        || limits.max_storage_buffers_per_shader_stage < 5
     {
         return Err(format!(
-            "device limits too low: workgroup storage {} B (needs {needed_storage}), \
-             invocations {} (needs {needed_invocations}), storage textures per stage {} \
-             (needs 3), storage buffers per stage {} (needs 4)",
-            limits.max_compute_workgroup_storage_size,
-            limits.max_compute_invocations_per_workgroup,
+            "device limits too low: storage textures per stage {} (needs 3), storage buffers \
+             per stage {} (needs 5)",
             limits.max_storage_textures_per_shader_stage,
             limits.max_storage_buffers_per_shader_stage,
         ));
     }
-    Ok(())
+    let fits = |n: u32| {
+        let fields_bytes = u64::from(n) * u64::from(n) * MAX_CASCADES as u64 * 4 * 8;
+        workgroup_storage_bytes(n) <= limits.max_compute_workgroup_storage_size
+            && workgroup_size(n) <= limits.max_compute_invocations_per_workgroup
+            && fields_bytes <= limits.max_storage_buffer_binding_size
+            && fields_bytes <= limits.max_buffer_size
+    };
+    FFT_SIZES
+        .iter()
+        .copied()
+        .filter(|&n| fits(n))
+        .max()
+        .ok_or_else(|| {
+            format!(
+                "device limits too low for the smallest FFT: workgroup storage {} B, \
+                 invocations {}",
+                limits.max_compute_workgroup_storage_size,
+                limits.max_compute_invocations_per_workgroup
+            )
+        })
+}
+
+/// The largest FFT size this device can simulate (chosen at startup from its limits); larger
+/// `fft_size` settings are clamped to it with a warning.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Resource)]
+pub struct OceanDeviceLimits {
+    /// Largest supported FFT size N.
+    pub max_fft_size: u32,
 }
 
 /// Clamps impossible settings in place (one `warn!` per field) whenever they change.
-pub fn validate_ocean_settings(mut settings: ResMut<OceanSettings>) {
+pub fn validate_ocean_settings(
+    mut settings: ResMut<OceanSettings>,
+    limits: Option<Res<OceanDeviceLimits>>,
+) {
     if !settings.is_changed() {
         return;
     }
     // Writing the clamped values back must not count as a new change.
-    for warning in settings.bypass_change_detection().validate() {
+    let settings = settings.bypass_change_detection();
+    for warning in validated(settings, limits.as_deref()) {
         warn!("{warning}");
     }
+}
+
+/// `OceanSettings::validate` plus the device's FFT size limit.
+fn validated(
+    settings: &mut OceanSettings,
+    limits: Option<&OceanDeviceLimits>,
+) -> Vec<crate::settings::OceanSettingsWarning> {
+    let mut warnings = settings.validate();
+    if let Some(limits) = limits
+        && settings.fft_size > limits.max_fft_size
+    {
+        warnings.push(crate::settings::OceanSettingsWarning {
+            field: "fft_size".into(),
+            message: format!(
+                "{} exceeds this device's limit; using {}",
+                settings.fft_size, limits.max_fft_size
+            ),
+        });
+        settings.fft_size = limits.max_fft_size;
+    }
+    warnings
 }
 
 /// Advances the simulated time by the frame's delta times the time scale.
@@ -303,10 +368,23 @@ pub fn update_ocean_images(
 ) {
     let n = settings.fft_size;
     let cascades = settings.cascades.len() as u32;
-    let format = precision.format();
+    // The render world's pipelines were built for the precision chosen at startup: keep it.
+    let format = match &images {
+        Some(existing) => {
+            if precision.is_changed() && precision.format() != existing.format {
+                warn!(
+                    "bevy_ocean: OceanTexturePrecision can only be chosen before the plugin \
+                     starts; keeping {:?}",
+                    existing.format
+                );
+            }
+            existing.format
+        }
+        None => precision.format(),
+    };
     if images
         .as_ref()
-        .is_some_and(|i| i.fft_size == n && i.cascades == cascades && i.format == format)
+        .is_some_and(|i| i.fft_size == n && i.cascades == cascades)
     {
         return;
     }
@@ -360,12 +438,17 @@ pub fn extract_ocean(
     settings: Extract<Res<OceanSettings>>,
     clock: Extract<Res<OceanClock>>,
     images: Extract<Option<Res<OceanImages>>>,
+    limits: Extract<Option<Res<OceanDeviceLimits>>>,
 ) {
     let Some(images) = images.as_ref() else {
         return;
     };
+    // Settings changed after this frame's validation (by a later system) reach the render world
+    // validated too; the warnings were or will be logged by `validate_ocean_settings`.
+    let mut settings = settings.clone();
+    validated(&mut settings, limits.as_deref());
     commands.insert_resource(ExtractedOcean {
-        settings: settings.clone(),
+        settings,
         clock: **clock,
         images: (**images).clone(),
     });

@@ -24,8 +24,11 @@ use crate::{
     fft::{twiddles, workgroup_size},
     settings::{MAX_CASCADES, OceanFftAlgorithm, OceanSettings},
     spectrum::{
+        dispersion::TANH_SATURATION,
+        jonswap::JONSWAP_BETA,
         noise::SECOND_UNIFORM_SALT,
-        phase::{frequency_index_table, frequency_table_len, time_ticks},
+        phase::{TICKS_PER_PERIOD, frequency_index_table, frequency_table_len, time_ticks},
+        spreading::MIN_BETA,
     },
 };
 
@@ -37,12 +40,13 @@ pub const TEXEL_WORKGROUP_SIZE: u32 = 8;
 pub struct GpuOceanCascade {
     /// Tile side, m.
     pub tile_length: f32,
-    /// Band start, rad/m.
-    pub k_min: f32,
-    /// Band end, rad/m.
-    pub k_max: f32,
     /// Wavenumber spacing 2π/L, rad/m.
     pub delta_k: f32,
+    /// Band start as a squared integer radius n² + m² (inclusive), from
+    /// [`crate::spectrum::CascadeBand::r2_bounds`].
+    pub r2_min: u32,
+    /// Band end as a squared integer radius (exclusive).
+    pub r2_max: u32,
 }
 
 /// Everything the initial spectrum depends on (`OceanSpectrumParams` in `types.wgsl`).
@@ -76,6 +80,14 @@ pub struct GpuOceanSpectrumParams {
     pub cascade_count: u32,
     /// Entries per cascade of the frequency-index table.
     pub frequency_table_len: u32,
+    /// [`crate::spectrum::dispersion::TANH_SATURATION`].
+    pub tanh_saturation: f32,
+    /// [`crate::spectrum::jonswap::JONSWAP_BETA`].
+    pub jonswap_beta: f32,
+    /// [`crate::spectrum::spreading::MIN_BETA`].
+    pub min_spreading_beta: f32,
+    /// 2π / [`crate::spectrum::phase::TICKS_PER_PERIOD`]: radians per phase tick.
+    pub turn_to_radians: f32,
 }
 
 impl GpuOceanSpectrumParams {
@@ -85,11 +97,12 @@ impl GpuOceanSpectrumParams {
         let bands = settings.cascade_bands();
         let mut cascades = [GpuOceanCascade::default(); MAX_CASCADES];
         for (gpu, band) in cascades.iter_mut().zip(&bands) {
+            let (r2_min, r2_max) = band.r2_bounds();
             *gpu = GpuOceanCascade {
                 tile_length: band.tile_length as f32,
-                k_min: band.k_min as f32,
-                k_max: band.k_max as f32,
                 delta_k: band.delta_k() as f32,
+                r2_min,
+                r2_max,
             };
         }
         let frequency_table_len = bands
@@ -120,6 +133,10 @@ impl GpuOceanSpectrumParams {
             seed: settings.seed,
             cascade_count: bands.len() as u32,
             frequency_table_len,
+            tanh_saturation: TANH_SATURATION as f32,
+            jonswap_beta: JONSWAP_BETA as f32,
+            min_spreading_beta: MIN_BETA as f32,
+            turn_to_radians: (std::f64::consts::TAU / TICKS_PER_PERIOD) as f32,
         }
     }
 }
@@ -129,7 +146,8 @@ impl GpuOceanSpectrumParams {
 pub struct GpuOceanFrame {
     /// ⌊frac(t/T)·2³²⌋.
     pub ticks: u32,
-    /// Simulated seconds of this step (≥ 0; time running backward does not grow foam).
+    /// Simulated seconds of this step, |Δt| (foam grows and decays also when time runs
+    /// backward).
     pub delta_time: f32,
     /// λ.
     pub choppiness: f32,

@@ -7,9 +7,6 @@
 #import bevy_ocean::types::{OceanSpectrumParams, TAU}
 
 const PI: f32 = 3.141592653589793;
-const DEEP_WATER_KH: f32 = 20.0;
-const JONSWAP_BETA: f32 = 1.25;
-const MIN_BETA: f32 = 1e-6;
 const SECOND_UNIFORM_SALT: u32 = #{SECOND_UNIFORM_SALT}u;
 
 // sech²(x) = 4e^{-2|x|} / (1 + e^{-2|x|})², no overflow.
@@ -18,11 +15,11 @@ fn sech2(x: f32) -> f32 {
     return 4.0 * e / ((1.0 + e) * (1.0 + e));
 }
 
-fn tanh_kh(k: f32, depth: f32) -> f32 {
-    if depth < 0.0 {
+fn tanh_kh(k: f32, p: OceanSpectrumParams) -> f32 {
+    if p.depth < 0.0 {
         return 1.0;
     }
-    return tanh(min(k * depth, DEEP_WATER_KH));
+    return tanh(min(k * p.depth, p.tanh_saturation));
 }
 
 // ω(k), rad/s.
@@ -31,7 +28,7 @@ fn dispersion(k: f32, p: OceanSpectrumParams) -> f32 {
         return 0.0;
     }
     let s = p.surface_tension_over_density;
-    return sqrt((p.gravity * k + s * k * k * k) * tanh_kh(k, p.depth));
+    return sqrt((p.gravity * k + s * k * k * k) * tanh_kh(k, p));
 }
 
 // dω/dk, m/s.
@@ -41,9 +38,9 @@ fn dispersion_derivative(k: f32, p: OceanSpectrumParams) -> f32 {
     }
     let s = p.surface_tension_over_density;
     let force = p.gravity * k + s * k * k * k;
-    let t = tanh_kh(k, p.depth);
+    let t = tanh_kh(k, p);
     var depth_term = 0.0;
-    if p.depth >= 0.0 && k * p.depth < DEEP_WATER_KH {
+    if p.depth >= 0.0 && k * p.depth < p.tanh_saturation {
         depth_term = force * p.depth * sech2(k * p.depth);
     }
     let omega = sqrt(force * t);
@@ -57,7 +54,7 @@ fn jonswap(omega: f32, p: OceanSpectrumParams) -> f32 {
     }
     let ratio = p.peak_omega / omega;
     let ratio2 = ratio * ratio;
-    let cutoff = exp(-JONSWAP_BETA * ratio2 * ratio2);
+    let cutoff = exp(-p.jonswap_beta * ratio2 * ratio2);
     if cutoff == 0.0 {
         return 0.0;
     }
@@ -99,8 +96,8 @@ fn wrap_angle(theta: f32) -> f32 {
     return theta - TAU * floor((theta + PI) / TAU);
 }
 
-fn donelan_banner_with_beta(beta: f32, theta: f32) -> f32 {
-    if !(beta >= MIN_BETA) {
+fn donelan_banner_with_beta(beta: f32, theta: f32, min_beta: f32) -> f32 {
+    if !(beta >= min_beta) {
         return 1.0 / TAU;
     }
     return beta / (2.0 * tanh(beta * PI)) * sech2(beta * wrap_angle(theta));
@@ -112,12 +109,12 @@ fn spreading(omega: f32, theta: f32, p: OceanSpectrumParams) -> f32 {
     var s_swell = 16.0 * p.swell * p.swell;
     if p.peak_omega > 0.0 && omega > 0.0 {
         ratio = omega / p.peak_omega;
-        s_swell = 16.0 * tanh(min(p.peak_omega / omega, 20.0)) * p.swell * p.swell;
+        s_swell = 16.0 * tanh(min(p.peak_omega / omega, p.tanh_saturation)) * p.swell * p.swell;
     }
     let beta0 = donelan_banner_beta(ratio);
     let beta = sqrt(beta0 * beta0 + PI * PI * s_swell / 24.0);
     let b = clamp(p.spread_blend, 0.0, 1.0);
-    return (1.0 - b) / TAU + b * donelan_banner_with_beta(beta, theta);
+    return (1.0 - b) / TAU + b * donelan_banner_with_beta(beta, theta, p.min_spreading_beta);
 }
 
 // Ψ(k⃗), m⁴.

@@ -5,12 +5,13 @@
 
 #define_import_path bevy_ocean::types
 
-// One cascade: tile side (m), band edges (rad/m), grid spacing Δk (rad/m).
+// One cascade: tile side (m), grid spacing Δk (rad/m), and its band as squared integer radii:
+// bin (n, m) is in the band when r2_min ≤ n² + m² < r2_max.
 struct OceanCascade {
     tile_length: f32,
-    k_min: f32,
-    k_max: f32,
     delta_k: f32,
+    r2_min: u32,
+    r2_max: u32,
 }
 
 // Everything the initial spectrum depends on; rewritten only when it changes.
@@ -40,6 +41,12 @@ struct OceanSpectrumParams {
     cascade_count: u32,
     // entries per cascade of the frequency-index table
     frequency_table_len: u32,
+    // Constants of src/spectrum, defined there once.
+    tanh_saturation: f32,
+    jonswap_beta: f32,
+    min_spreading_beta: f32,
+    // radians per phase tick, 2π / 2³²
+    turn_to_radians: f32,
 }
 
 // Per-step values.

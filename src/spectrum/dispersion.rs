@@ -17,8 +17,9 @@
 pub const WATER_SURFACE_TENSION: f64 = 0.074;
 /// Density of water, kg/m³ (ρ in the design).
 pub const WATER_DENSITY: f64 = 1000.0;
-/// `kh` beyond which the water is deep to f64 precision: tanh(20) = 1 − 8.5·10⁻¹⁸.
-pub const DEEP_WATER_KH: f64 = 20.0;
+/// Argument beyond which tanh is 1 to f64 precision (tanh(20) = 1 − 8.5·10⁻¹⁸): `kh` beyond it
+/// is deep water, and every `tanh` of the crate is evaluated at `min(x, TANH_SATURATION)`.
+pub const TANH_SATURATION: f64 = 20.0;
 
 /// Parameters of the dispersion relation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,9 +42,9 @@ impl Default for DispersionParams {
     }
 }
 
-/// tanh(kh), saturated at kh = [`DEEP_WATER_KH`].
+/// tanh(kh), saturated at kh = [`TANH_SATURATION`].
 fn tanh_kh(kh: f64) -> f64 {
-    kh.min(DEEP_WATER_KH).tanh()
+    kh.min(TANH_SATURATION).tanh()
 }
 
 /// sech²(x) for x ≥ 0 without overflow: 4e^{-2x} / (1 + e^{-2x})².
@@ -71,7 +72,7 @@ pub fn dispersion_derivative(k: f64, p: &DispersionParams) -> f64 {
     let kh = k * p.depth;
     let force = p.gravity * k + s * k * k * k;
     let tanh = tanh_kh(kh);
-    let depth_term = if kh >= DEEP_WATER_KH {
+    let depth_term = if kh >= TANH_SATURATION {
         0.0
     } else {
         force * p.depth * sech2(kh)

@@ -124,6 +124,37 @@ impl CascadeBand {
     pub fn contains(&self, k: f64) -> bool {
         k >= self.k_min && k < self.k_max
     }
+
+    /// The band in squared integer wavenumber radii: bin (n, m) is in the band exactly when
+    /// `r2_min ≤ n² + m² < r2_max`. Decided once here in f64 so the CPU reference and the GPU,
+    /// which compares integers, agree on every bin, also those exactly on an edge (with a
+    /// power-of-two samples-per-wavelength, k_max/Δk is an integer).
+    pub fn r2_bounds(&self) -> (u32, u32) {
+        (
+            least_r2_reaching(self.k_min, self.delta_k()),
+            least_r2_reaching(self.k_max, self.delta_k()),
+        )
+    }
+}
+
+/// The least r² with √r² · Δk ≥ k (saturating at `u32::MAX`).
+fn least_r2_reaching(k: f64, dk: f64) -> u32 {
+    if k.is_nan() || k <= 0.0 {
+        return 0;
+    }
+    let estimate = (k / dk) * (k / dk);
+    if estimate.is_nan() || estimate >= f64::from(u32::MAX) - 2.0 {
+        return u32::MAX;
+    }
+    let reaches = |r2: u32| f64::from(r2).sqrt() * dk >= k;
+    let mut r2 = estimate.floor() as u32;
+    while r2 > 0 && reaches(r2 - 1) {
+        r2 -= 1;
+    }
+    while !reaches(r2) {
+        r2 += 1;
+    }
+    r2
 }
 
 /// Disjoint bands of cascades with the given tile lengths (m, in decreasing order), FFT size `n`
@@ -189,7 +220,9 @@ pub fn bin_is_active(i: u32, j: u32, n: u32, band: &CascadeBand) -> bool {
     if (si == 0 && sj == 0) || si == nyquist || sj == nyquist {
         return false;
     }
-    band.contains(wave_vector(i, j, n, band.tile_length).length())
+    let r2 = (si * si + sj * sj) as u32;
+    let (r2_min, r2_max) = band.r2_bounds();
+    (r2_min..r2_max).contains(&r2)
 }
 
 /// The initial amplitudes h₀(k⃗) of one cascade, row-major (row j = k_z index), m:
@@ -314,6 +347,24 @@ mod tests {
         assert!(band_gaps(&bands).is_empty());
         let gapped = cascade_bands(&[1000.0, 5.0], 64, 4.0);
         assert_eq!(band_gaps(&gapped).len(), 1);
+    }
+
+    #[test]
+    fn integer_band_bounds_agree_with_the_wavenumber_band() {
+        for band in cascade_bands(&[500.0, 85.0, 13.0], 256, 4.0)
+            .into_iter()
+            .chain(cascade_bands(&[333.3, 47.1], 64, 3.0))
+        {
+            let (r2_min, r2_max) = band.r2_bounds();
+            for r2 in 0..70_000u32 {
+                let k = f64::from(r2).sqrt() * band.delta_k();
+                assert_eq!(
+                    (r2_min..r2_max).contains(&r2),
+                    band.contains(k),
+                    "r² = {r2} in {band:?}"
+                );
+            }
+        }
     }
 
     #[test]

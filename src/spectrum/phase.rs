@@ -37,9 +37,8 @@ pub fn quantised_omega(omega: f64, period: f64) -> f64 {
 /// Length of a cascade's frequency-index table: one entry per squared integer wavenumber radius
 /// r² = n² + m² of the band, capped at the grid's largest, N²/2.
 pub fn frequency_table_len(band: &CascadeBand, n: u32) -> u32 {
-    let max_r2 = f64::from(n) * f64::from(n) / 2.0;
-    let band_r2 = (band.k_max / band.delta_k()).powi(2).ceil();
-    band_r2.min(max_r2) as u32 + 1
+    let max_r2 = n * n / 2;
+    band.r2_bounds().1.min(max_r2 + 1)
 }
 
 /// The frequency index of every squared integer radius r² = n² + m² of a cascade:
@@ -131,8 +130,8 @@ mod tests {
         let p = DispersionParams::default();
         let band = crate::spectrum::cascade_bands(&[100.0], 64, 4.0)[0];
         let table = frequency_index_table(&p, &band, 64, 1000.0);
-        // k_max / Δk = N / samples_per_wavelength = 16: r² up to 256.
-        assert_eq!(table.len(), 257);
+        // k_max / Δk = N / samples_per_wavelength = 16: the band ends before r² = 256.
+        assert_eq!(table.len(), 256);
         let k = 10f64.sqrt() * band.delta_k();
         assert_eq!(table[10], frequency_index(dispersion(k, &p), 1000.0));
         let full = CascadeBand {

@@ -16,10 +16,10 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::dispersion::sech2;
+use super::dispersion::{TANH_SATURATION, sech2};
 
 /// Below this β, Donelan–Banner is replaced by its limit 1/(2π).
-const MIN_BETA: f64 = 1e-6;
+pub const MIN_BETA: f64 = 1e-6;
 
 /// Parameters of the directional spreading (the peak frequency comes from the frequency spectrum).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,7 +63,7 @@ pub fn swell_exponent(omega: f64, peak_omega: f64, swell: f64) -> f64 {
     if omega.is_nan() || omega <= 0.0 {
         return 16.0 * swell * swell;
     }
-    16.0 * (peak_omega / omega).min(20.0).tanh() * swell * swell
+    16.0 * (peak_omega / omega).min(TANH_SATURATION).tanh() * swell * swell
 }
 
 /// The full spreading D(ω, θ) of the crate: Donelan–Banner widened by swell and blended with the
