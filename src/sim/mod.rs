@@ -132,6 +132,9 @@ pub struct ExtractedOcean {
     pub clock: OceanClock,
     /// The output textures.
     pub images: OceanImages,
+    /// Incremented whenever settings or images change; prepare systems redo their work only
+    /// then.
+    pub revision: u64,
 }
 
 /// Runs the wave simulation on the GPU. Added by [`crate::OceanPlugin`].
@@ -432,9 +435,11 @@ fn simulation_image(n: u32, layers: u32, format: TextureFormat, label: &'static 
     image
 }
 
-/// Copies settings, clock and texture handles into the render world every frame.
+/// Copies the clock into the render world every frame, and settings (validated) and texture
+/// handles when they change.
 pub fn extract_ocean(
     mut commands: Commands,
+    extracted: Option<ResMut<ExtractedOcean>>,
     settings: Extract<Res<OceanSettings>>,
     clock: Extract<Res<OceanClock>>,
     images: Extract<Option<Res<OceanImages>>>,
@@ -443,13 +448,27 @@ pub fn extract_ocean(
     let Some(images) = images.as_ref() else {
         return;
     };
-    // Settings changed after this frame's validation (by a later system) reach the render world
-    // validated too; the warnings were or will be logged by `validate_ocean_settings`.
-    let mut settings = settings.clone();
-    validated(&mut settings, limits.as_deref());
-    commands.insert_resource(ExtractedOcean {
-        settings,
-        clock: **clock,
-        images: (**images).clone(),
-    });
+    let changed = settings.is_changed()
+        || images.is_changed()
+        || limits.as_ref().is_some_and(|l| l.is_changed());
+    let fresh = |revision| {
+        // Settings changed after this frame's validation (by a later system) reach the render
+        // world validated too; the warnings were or will be logged by `validate_ocean_settings`.
+        let mut validated_settings = settings.clone();
+        validated(&mut validated_settings, limits.as_deref());
+        ExtractedOcean {
+            settings: validated_settings,
+            clock: **clock,
+            images: (**images).clone(),
+            revision,
+        }
+    };
+    match extracted {
+        Some(mut extracted) if !changed => extracted.clock = **clock,
+        Some(mut extracted) => {
+            let revision = extracted.revision + 1;
+            *extracted = fresh(revision);
+        }
+        None => commands.insert_resource(fresh(0)),
+    }
 }

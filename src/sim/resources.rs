@@ -492,6 +492,7 @@ pub struct OceanBuffers {
     pub run_initial_spectrum: bool,
     last_params: Option<GpuOceanSpectrumParams>,
     last_frequency_key: Option<FrequencyKey>,
+    settings_revision: Option<u64>,
 }
 
 /// Buffers of the baseline radix-2 FFT.
@@ -604,12 +605,14 @@ impl OceanBuffers {
             run_initial_spectrum: false,
             last_params: None,
             last_frequency_key: None,
+            settings_revision: None,
         }
     }
 }
 
 /// Creates the buffers (when the FFT size, cascade count or table size changes), uploads the
 /// spectrum parameters and the frequency table when they change, and the frame values always.
+/// A frame without a settings change allocates nothing.
 pub fn prepare_ocean_buffers(
     mut commands: Commands,
     ocean: Option<Res<ExtractedOcean>>,
@@ -621,60 +624,34 @@ pub fn prepare_ocean_buffers(
         return;
     };
     let settings = &ocean.settings;
-    let params = GpuOceanSpectrumParams::from_settings(settings);
-    let n = settings.fft_size;
-    let cascades = params.cascade_count;
-
     let mut fresh = None;
     let buffers = match buffers {
-        Some(b)
-            if b.fft_size == n
-                && b.cascades == cascades
-                && b.frequency_table_len == params.frequency_table_len =>
-        {
-            b.into_inner()
+        // Settings unchanged since the last frame: only the frame values change.
+        Some(b) if b.settings_revision == Some(ocean.revision) => b.into_inner(),
+        existing => {
+            let params = GpuOceanSpectrumParams::from_settings(settings);
+            let n = settings.fft_size;
+            let cascades = params.cascade_count;
+            let buffers = match existing {
+                Some(b)
+                    if b.fft_size == n
+                        && b.cascades == cascades
+                        && b.frequency_table_len == params.frequency_table_len =>
+                {
+                    b.into_inner()
+                }
+                _ => fresh.insert(OceanBuffers::new(
+                    &device,
+                    n,
+                    cascades,
+                    params.frequency_table_len,
+                )),
+            };
+            update_spectrum_inputs(buffers, settings, params, &device, &queue);
+            buffers.settings_revision = Some(ocean.revision);
+            buffers
         }
-        _ => fresh.insert(OceanBuffers::new(
-            &device,
-            n,
-            cascades,
-            params.frequency_table_len,
-        )),
     };
-
-    if buffers.last_params != Some(params) {
-        buffers.spectrum_params.set(params);
-        buffers.spectrum_params.write_buffer(&device, &queue);
-        buffers.last_params = Some(params);
-        buffers.spectrum_pending = true;
-    }
-
-    let key = FrequencyKey::new(settings);
-    if buffers.last_frequency_key.as_ref() != Some(&key) {
-        let p = settings.spectrum_params();
-        let mut table = Vec::with_capacity((params.frequency_table_len * cascades) as usize);
-        for band in settings.cascade_bands() {
-            let mut cascade_table =
-                frequency_index_table(&p.dispersion, &band, n, f64::from(settings.loop_period));
-            cascade_table.resize(params.frequency_table_len as usize, 0);
-            table.extend(cascade_table);
-        }
-        let bytes: Vec<u8> = table.iter().flat_map(|v| v.to_le_bytes()).collect();
-        queue.write_buffer(&buffers.frequency_index, 0, &bytes);
-        buffers.last_frequency_key = Some(key);
-    }
-
-    let use_radix2 = settings.fft_algorithm == OceanFftAlgorithm::Radix2Baseline;
-    if use_radix2 && buffers.radix2.is_none() {
-        buffers.radix2 = Some(Radix2Buffers::new(
-            &device,
-            &queue,
-            n,
-            buffers.fields.size(),
-        ));
-    } else if !use_radix2 {
-        buffers.radix2 = None;
-    }
 
     buffers.frame.set(GpuOceanFrame::new(
         settings,
@@ -688,6 +665,55 @@ pub fn prepare_ocean_buffers(
 
     if let Some(fresh) = fresh {
         commands.insert_resource(fresh);
+    }
+}
+
+/// Uploads what changed of the spectrum parameters and the frequency table, and creates or
+/// drops the baseline FFT's buffers: on a settings change only.
+fn update_spectrum_inputs(
+    buffers: &mut OceanBuffers,
+    settings: &OceanSettings,
+    params: GpuOceanSpectrumParams,
+    device: &RenderDevice,
+    queue: &RenderQueue,
+) {
+    if buffers.last_params != Some(params) {
+        buffers.spectrum_params.set(params);
+        buffers.spectrum_params.write_buffer(device, queue);
+        buffers.last_params = Some(params);
+        buffers.spectrum_pending = true;
+    }
+
+    let key = FrequencyKey::new(settings);
+    if buffers.last_frequency_key.as_ref() != Some(&key) {
+        let p = settings.spectrum_params();
+        let len = params.frequency_table_len as usize;
+        let mut table = Vec::with_capacity(len * params.cascade_count as usize);
+        for band in settings.cascade_bands() {
+            let mut cascade_table = frequency_index_table(
+                &p.dispersion,
+                &band,
+                settings.fft_size,
+                f64::from(settings.loop_period),
+            );
+            cascade_table.resize(len, 0);
+            table.extend(cascade_table);
+        }
+        let bytes: Vec<u8> = table.iter().flat_map(|v| v.to_le_bytes()).collect();
+        queue.write_buffer(&buffers.frequency_index, 0, &bytes);
+        buffers.last_frequency_key = Some(key);
+    }
+
+    let use_radix2 = settings.fft_algorithm == OceanFftAlgorithm::Radix2Baseline;
+    if use_radix2 && buffers.radix2.is_none() {
+        buffers.radix2 = Some(Radix2Buffers::new(
+            device,
+            queue,
+            settings.fft_size,
+            buffers.fields.size(),
+        ));
+    } else if !use_radix2 {
+        buffers.radix2 = None;
     }
 }
 
