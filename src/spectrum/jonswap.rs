@@ -112,21 +112,7 @@ pub fn tma_attenuation(omega: f64, depth: f64, gravity: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// ∫ f from a to b by composite Simpson on a log-spaced grid (n even).
-    fn integrate_log(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
-        let (la, lb) = (a.ln(), b.ln());
-        let h = (lb - la) / n as f64;
-        let g = |i: usize| {
-            let x = (la + h * i as f64).exp();
-            f(x) * x
-        };
-        let mut sum = g(0) + g(n);
-        for i in 1..n {
-            sum += if i % 2 == 1 { 4.0 } else { 2.0 } * g(i);
-        }
-        sum * h / 3.0
-    }
+    use crate::spectrum::integrate_log;
 
     #[test]
     fn gamma_one_integrates_to_alpha_g2_over_5_wp4() {

@@ -84,12 +84,17 @@ pub fn band_variance(p: &SpectrumParams, k_min: f64, k_max: f64) -> f64 {
             * dispersion_derivative(k, &p.dispersion)
             * short_wave_fade(k, p.short_wave_fade)
     };
-    let steps = 8192;
-    let (a, b) = (k_min.ln(), k_max.ln());
-    let h = (b - a) / steps as f64;
+    integrate_log(density, k_min, k_max, 8192)
+}
+
+/// `∫_a^b f(x) dx` for 0 < a < b by composite Simpson's rule on a log-spaced grid of `steps`
+/// (even) intervals: accurate for the power laws and peaks of wave spectra.
+pub fn integrate_log(f: impl Fn(f64) -> f64, a: f64, b: f64, steps: usize) -> f64 {
+    let (la, lb) = (a.ln(), b.ln());
+    let h = (lb - la) / steps as f64;
     let at = |i: usize| {
-        let k = (a + h * i as f64).exp();
-        density(k) * k
+        let x = (la + h * i as f64).exp();
+        f(x) * x
     };
     let mut sum = at(0) + at(steps);
     for i in 1..steps {
