@@ -67,6 +67,6 @@ pub struct OceanPlugin;
 
 impl Plugin for OceanPlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins(sim::OceanSimulationPlugin);
+        app.add_plugins((sim::OceanSimulationPlugin, material::OceanMaterialPlugin));
     }
 }

@@ -26,7 +26,17 @@ pub const AIR_IOR: f32 = 1.0;
 /// Refractive index of sea water.
 pub const WATER_IOR: f32 = 1.333;
 /// Smallest cosine used in denominators (grazing angles stay finite).
-const MIN_COSINE: f32 = 1e-4;
+pub const MIN_COSINE: f32 = 1e-4;
+
+/// The shader defs `brdf.wgsl` needs: this module's constants as f32 bit patterns, so they are
+/// defined once, here.
+pub fn brdf_shader_defs() -> Vec<bevy::shader::ShaderDefVal> {
+    use bevy::shader::ShaderDefVal::UInt;
+    vec![
+        UInt("BRDF_MIN_ROUGHNESS_BITS".into(), MIN_ROUGHNESS.to_bits()),
+        UInt("BRDF_MIN_COSINE_BITS".into(), MIN_COSINE.to_bits()),
+    ]
+}
 
 /// Reflectance at normal incidence between media of refractive indices n₁ and n₂.
 pub fn fresnel_f0(n1: f32, n2: f32) -> f32 {

@@ -4,6 +4,8 @@
 //! otherwise (CI). `BEVY_OCEAN_TEST_ADAPTER=<name substring>` forces one. See `harness.rs`.
 
 mod bake;
+mod brdf;
 mod harness;
 mod harness_tests;
+mod probe;
 mod simulation;
