@@ -190,6 +190,31 @@ impl Default for OceanSettings {
     }
 }
 
+/// Physical read-outs of the simulated sea (for GUIs and logs), from
+/// [`OceanSettings::sea_state`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OceanSeaState {
+    /// Significant wave height H_s = 4√m0 of the simulated (band-limited, discrete) sea, m.
+    pub significant_wave_height: f64,
+    /// H_s of the continuous spectrum over all wavelengths, m (what the sea would have with
+    /// every wave simulated).
+    pub continuous_wave_height: f64,
+    /// Peak period 2π/ω_p of the wind sea, s (0 in a calm).
+    pub peak_period: f64,
+    /// Wavelength of the peak, m (0 in a calm).
+    pub peak_wavelength: f64,
+    /// Beaufort number of the wind, 0–12: round((U₁₀ / 0.836)^(2/3)).
+    pub beaufort: u8,
+}
+
+/// Beaufort number of a wind speed U₁₀ (m/s): `round((U / 0.836 m/s)^(2/3))`, 0–12.
+pub fn beaufort_number(wind_speed: f64) -> u8 {
+    (wind_speed.max(0.0) / 0.836)
+        .powf(2.0 / 3.0)
+        .round()
+        .min(12.0) as u8
+}
+
 /// A setting that was out of range and was clamped (or reset), naming the field.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OceanSettingsWarning {
@@ -446,6 +471,20 @@ impl OceanSettings {
         )
     }
 
+    /// Physical read-outs of the sea these (validated) settings simulate.
+    pub fn sea_state(&self) -> OceanSeaState {
+        let params = self.spectrum_params();
+        OceanSeaState {
+            significant_wave_height: self.significant_wave_height(),
+            continuous_wave_height: spectrum::significant_wave_height(spectrum::band_variance(
+                &params, 1e-4, 1e4,
+            )),
+            peak_period: spectrum::peak_period(&params),
+            peak_wavelength: spectrum::peak_wavelength(&params),
+            beaufort: beaufort_number(f64::from(self.wind_speed)),
+        }
+    }
+
     /// Significant wave height H_s of the simulated (band-limited, discrete) sea, m.
     pub fn significant_wave_height(&self) -> f64 {
         let params = self.spectrum_params();
@@ -517,6 +556,32 @@ mod tests {
                 .to_string()
                 .starts_with("OceanSettings.gravity: ")
         );
+    }
+
+    #[test]
+    fn sea_state_read_outs() {
+        assert_eq!(beaufort_number(0.0), 0);
+        assert_eq!(beaufort_number(10.0), 5);
+        assert_eq!(beaufort_number(20.0), 8);
+        assert_eq!(beaufort_number(60.0), 12);
+        let state = OceanSettings::default().sea_state();
+        assert_eq!(state.beaufort, 5);
+        // The cascades simulate most of the spectrum's energy.
+        let ratio = state.significant_wave_height / state.continuous_wave_height;
+        assert!((0.9..=1.01).contains(&ratio), "{state:?}");
+        // Deep water: λ_p = g T_p² / 2π (capillarity is negligible at the peak).
+        let deep = 9.81 * state.peak_period * state.peak_period / std::f64::consts::TAU;
+        assert!(
+            (state.peak_wavelength - deep).abs() / deep < 1e-3,
+            "{state:?}"
+        );
+        let calm = OceanSettings {
+            wind_speed: 0.0,
+            ..Default::default()
+        }
+        .sea_state();
+        assert_eq!(calm.significant_wave_height, 0.0);
+        assert_eq!(calm.peak_period, 0.0);
     }
 
     #[test]
