@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! # bevy_ocean
 //!
 //! A real-time, physically based ocean for Bevy.
@@ -18,7 +19,7 @@
 //! - **Fields**: height, choppy horizontal displacement, slopes and displacement derivatives
 //!   through inverse FFTs, eight real fields packed into four complex transforms; the Jacobian
 //!   of the displacement drives foam.
-//! - **Reference** ([`reference`]): the whole simulation in f64 on the CPU (rustfft), the
+//! - **Reference** ([`mod@reference`]): the whole simulation in f64 on the CPU (rustfft), the
 //!   ground truth of the GPU tests.
 //!
 //! Corrections to the design document are listed in each module's documentation.
