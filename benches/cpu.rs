@@ -1,10 +1,12 @@
-//! CPU benchmarks (criterion): the f64 spectrum, the CPU reference simulation, and the CPU mirror
-//! of the GPU's Stockham FFT against rustfft. `cargo bench --bench cpu`.
+//! CPU benchmarks (criterion): the f64 spectrum, the CPU reference simulation, the CPU mirror of
+//! the GPU's Stockham FFT against rustfft, and CPU wave queries. `cargo bench --bench cpu`.
 
 use std::hint::black_box;
 
+use bevy::math::DVec2;
 use bevy_ocean::{
     fft::{stockham_inverse, twiddles_f64},
+    query::OceanWaveQuery,
     reference::ReferenceCascade,
     settings::OceanSettings,
     spectrum::initial_spectrum,
@@ -58,5 +60,30 @@ fn fft_line(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, spectrum, reference, fft_line);
+fn queries(c: &mut Criterion) {
+    let mut settings = OceanSettings::default();
+    settings.validate();
+    let mut query = OceanWaveQuery::new(&settings);
+    let points: Vec<DVec2> = (0..300)
+        .map(|i| {
+            DVec2::new(
+                (i as f64 * 7.31).sin() * 500.0,
+                (i as f64 * 3.17).cos() * 500.0,
+            )
+        })
+        .collect();
+    let mut time = 0.0;
+    c.bench_function("query fields of 3 cascades N=256 at a new time", |b| {
+        b.iter(|| {
+            time += 0.016;
+            query.prepare(black_box(time));
+        });
+    });
+    query.prepare(1.0);
+    c.bench_function("query 300 points (fields cached)", |b| {
+        b.iter(|| query.sample_many(black_box(&points), 1.0));
+    });
+}
+
+criterion_group!(benches, spectrum, reference, fft_line, queries);
 criterion_main!(benches);

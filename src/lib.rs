@@ -45,6 +45,7 @@
 
 pub mod fft;
 pub mod material;
+pub mod query;
 pub mod readback;
 pub mod reference;
 pub mod settings;

@@ -8,4 +8,5 @@ mod brdf;
 mod harness;
 mod harness_tests;
 mod probe;
+mod query;
 mod simulation;
