@@ -1,8 +1,8 @@
 //! CPU wave queries: the water surface at any world point and any time, consistent with the GPU.
 //!
 //! Takes validated [`OceanSettings`] and produces, for a world position (x, z) and a simulated
-//! time t, the height of the water above (x, z), its normal and the Jacobian of the choppy
-//! displacement there ([`OceanWaterSample`]).
+//! time t, the height of the water above (x, z), its normal, its velocity and the Jacobian of
+//! the choppy displacement there ([`OceanWaterSample`]).
 //!
 //! How: each cascade's eight fields are evaluated at t by the f64 CPU reference
 //! ([`crate::reference`]: the same spectrum, seed, integer frequencies and phase ticks as the GPU,
@@ -42,6 +42,9 @@ pub struct OceanWaterSample {
     pub normal: DVec3,
     /// Jacobian determinant of the choppy displacement there (below the foam threshold: foam).
     pub jacobian: f64,
+    /// Velocity of the water surface there (the orbital velocity of the surface particle),
+    /// m/s: (λ ∂D_x/∂t, ∂h/∂t, λ ∂D_z/∂t).
+    pub velocity: DVec3,
     /// The undisplaced grid position x⃗₀ whose surface point lies above the query point, m.
     pub source: DVec2,
     /// |x⃗₀ + λD(x⃗₀) − x⃗|, m: how far from the query point the found surface point lies.
@@ -59,13 +62,21 @@ struct PointFields {
     dx_dx: f64,
     dz_dz: f64,
     dx_dz: f64,
+    velocity: DVec3,
 }
 
 /// CPU wave queries for one set of settings (see the module docs).
 pub struct OceanWaveQuery {
     cascades: Vec<ReferenceCascade>,
     choppiness: f64,
-    cached: Option<(f64, Vec<ReferenceFields>)>,
+    cached: Option<(f64, Vec<CascadeFields>)>,
+}
+
+/// One cascade's fields and their time derivatives at the cached time.
+struct CascadeFields {
+    fields: ReferenceFields,
+    /// ∂h/∂t, ∂D_x/∂t, ∂D_z/∂t.
+    velocity: [Vec<f64>; 3],
 }
 
 impl OceanWaveQuery {
@@ -99,7 +110,14 @@ impl OceanWaveQuery {
         if self.cached.as_ref().is_some_and(|(t, _)| *t == time) {
             return;
         }
-        let fields = self.cascades.iter().map(|c| c.fields(time)).collect();
+        let fields = self
+            .cascades
+            .iter()
+            .map(|c| CascadeFields {
+                fields: c.fields(time),
+                velocity: c.velocity_fields(time),
+            })
+            .collect();
         self.cached = Some((time, fields));
     }
 
@@ -118,7 +136,8 @@ impl OceanWaveQuery {
     fn fields_at(&self, world: DVec2) -> PointFields {
         let (_, fields) = self.cached.as_ref().expect("prepare() before sampling");
         let mut sum = PointFields::default();
-        for (cascade, f) in self.cascades.iter().zip(fields) {
+        for (cascade, cached) in self.cascades.iter().zip(fields) {
+            let f = &cached.fields;
             let n = cascade.n;
             let t = world * (f64::from(n) / cascade.band.tile_length);
             let (i0, j0) = (t.x.floor(), t.y.floor());
@@ -126,12 +145,18 @@ impl OceanWaveQuery {
             let wrap = |v: f64| v.rem_euclid(f64::from(n)) as u32;
             let (i0, j0) = (wrap(i0), wrap(j0));
             let (i1, j1) = ((i0 + 1) % n, (j0 + 1) % n);
-            let bilinear = |field: Field| {
-                let grid = f.get(field);
+            let sample = |grid: &[f64]| {
                 let at = |i: u32, j: u32| grid[(j * n + i) as usize];
                 (at(i0, j0) * (1.0 - fx) + at(i1, j0) * fx) * (1.0 - fz)
                     + (at(i0, j1) * (1.0 - fx) + at(i1, j1) * fx) * fz
             };
+            let bilinear = |field: Field| sample(f.get(field));
+            let [dh, ddx, ddz] = &cached.velocity;
+            sum.velocity += DVec3::new(
+                self.choppiness * sample(ddx),
+                sample(dh),
+                self.choppiness * sample(ddz),
+            );
             sum.height += bilinear(Field::Height);
             sum.displacement += DVec2::new(
                 bilinear(Field::DisplacementX),
@@ -186,6 +211,7 @@ impl OceanWaveQuery {
             height: fields.height,
             normal: tangent_z.cross(tangent_x).normalize_or(DVec3::Y),
             jacobian,
+            velocity: fields.velocity,
             source,
             residual,
             iterations,
@@ -269,6 +295,34 @@ mod tests {
             let first = fields.get(Field::Height)[(j * 64 + i) as usize];
             assert!((sample.height - (first + second)).abs() < 1e-12);
             assert_eq!(sample.iterations, 0);
+        }
+    }
+
+    #[test]
+    fn velocity_moves_the_surface_point() {
+        // The surface point of a fixed source x⃗₀ moves with the sampled velocity.
+        let s = settings();
+        let mut query = OceanWaveQuery::new(&s);
+        let (t, eps) = (20.0, 1e-3);
+        let lambda = f64::from(s.choppiness);
+        for i in 0..20 {
+            let p = DVec2::new(f64::from(i) * 13.1, f64::from(i) * -7.7);
+            let sample = query.sample(p, t);
+            let x0 = sample.source;
+            query.prepare(t + eps);
+            let ahead = query.fields_at(x0);
+            query.prepare(t - eps);
+            let behind = query.fields_at(x0);
+            let fd = DVec3::new(
+                lambda * (ahead.displacement.x - behind.displacement.x),
+                ahead.height - behind.height,
+                lambda * (ahead.displacement.y - behind.displacement.y),
+            ) / (2.0 * eps);
+            assert!(
+                (fd - sample.velocity).length() < 1e-4 * sample.velocity.length().max(0.1),
+                "{fd} vs {}",
+                sample.velocity
+            );
         }
     }
 

@@ -192,6 +192,50 @@ impl ReferenceCascade {
         out
     }
 
+    /// ∂ĥ/∂t of every bin at `time` (s): `−iω h₀ e^{−iφ} + iω conj(h₀(−k⃗)) e^{iφ}` with the
+    /// quantised ω = n·2π/T the phases use.
+    pub fn evolved_spectrum_rate(&self, time: f64) -> Vec<Complex64> {
+        let ticks = time_ticks(time, self.period);
+        let n = self.n;
+        let omega0 = std::f64::consts::TAU / self.period;
+        let mut out = vec![Complex64::new(0.0, 0.0); (n * n) as usize];
+        for j in 0..n {
+            for i in 0..n {
+                let at = (j * n + i) as usize;
+                let index = self.frequency_index[at];
+                let rotation = Complex64::from_polar(1.0, phase(index, ticks));
+                let i_omega = Complex64::new(0.0, f64::from(index) * omega0);
+                let partner = self.h0[self.partner(i, j)];
+                out[at] =
+                    -i_omega * self.h0[at] * rotation.conj() + i_omega * partner.conj() * rotation;
+            }
+        }
+        out
+    }
+
+    /// The time derivatives ∂h/∂t, ∂D_x/∂t, ∂D_z/∂t at `time` (m/s; D before the choppiness),
+    /// each row-major N×N, by two packed inverse FFTs: the velocity of the surface point of
+    /// every texel is (λ ∂D_x/∂t, ∂h/∂t, λ ∂D_z/∂t).
+    pub fn velocity_fields(&self, time: f64) -> [Vec<f64>; 3] {
+        let rate = self.evolved_spectrum_rate(time);
+        let mut planner = FftPlanner::new();
+        let mut height = self.field_spectrum(Field::Height, &rate);
+        inverse_fft_2d(&mut planner, &mut height, self.n);
+        let dx = self.field_spectrum(Field::DisplacementX, &rate);
+        let dz = self.field_spectrum(Field::DisplacementZ, &rate);
+        let mut packed: Vec<Complex64> = dx
+            .iter()
+            .zip(&dz)
+            .map(|(a, b)| a + Complex64::new(0.0, 1.0) * b)
+            .collect();
+        inverse_fft_2d(&mut planner, &mut packed, self.n);
+        [
+            height.iter().map(|c| c.re).collect(),
+            packed.iter().map(|c| c.re).collect(),
+            packed.iter().map(|c| c.im).collect(),
+        ]
+    }
+
     /// The spectrum of one field at `time`.
     pub fn field_spectrum(&self, field: Field, evolved: &[Complex64]) -> Vec<Complex64> {
         let n = self.n;
@@ -415,6 +459,29 @@ mod tests {
             .unwrap()
             .0;
         assert!(f0.jacobian(1.0)[crest] < 1.0);
+    }
+
+    #[test]
+    fn velocity_fields_are_time_derivatives() {
+        let cascade = ReferenceCascade::new(&sea(), full_band(60.0), 32, 7, 0, 1000.0);
+        let (t, eps) = (5.0, 1e-3);
+        let [dh, ddx, ddz] = cascade.velocity_fields(t);
+        let (before, after) = (cascade.fields(t - eps), cascade.fields(t + eps));
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for (field, rate) in [
+            (Field::Height, &dh),
+            (Field::DisplacementX, &ddx),
+            (Field::DisplacementZ, &ddz),
+        ] {
+            for (k, r) in rate.iter().enumerate() {
+                let fd = (after.get(field)[k] - before.get(field)[k]) / (2.0 * eps);
+                worst = worst.max((fd - r).abs());
+                scale = scale.max(r.abs());
+            }
+        }
+        assert!(scale > 0.1, "velocities too small: {scale}");
+        assert!(worst < 1e-4 * scale, "worst {worst}, scale {scale}");
     }
 
     #[test]
