@@ -220,13 +220,17 @@ pub fn wave_vector(i: u32, j: u32, n: u32, tile_length: f64) -> DVec2 {
 /// Whether bin (i, j) takes part in the simulation: not the DC bin, not the Nyquist row or
 /// column (whose Hermitian partners are themselves, design-notes §2), inside the band.
 pub fn bin_is_active(i: u32, j: u32, n: u32, band: &CascadeBand) -> bool {
+    bin_in_bounds(i, j, n, band.r2_bounds())
+}
+
+/// [`bin_is_active`] with the band's [`CascadeBand::r2_bounds`] computed once by the caller.
+fn bin_in_bounds(i: u32, j: u32, n: u32, (r2_min, r2_max): (u32, u32)) -> bool {
     let (si, sj) = (signed_index(i, n), signed_index(j, n));
     let nyquist = -(n as i32 / 2);
     if (si == 0 && sj == 0) || si == nyquist || sj == nyquist {
         return false;
     }
     let r2 = (si * si + sj * sj) as u32;
-    let (r2_min, r2_max) = band.r2_bounds();
     (r2_min..r2_max).contains(&r2)
 }
 
@@ -240,10 +244,11 @@ pub fn initial_spectrum(
     cascade: u32,
 ) -> Vec<Complex64> {
     let dk = band.delta_k();
+    let bounds = band.r2_bounds();
     let mut h0 = vec![Complex64::new(0.0, 0.0); (n * n) as usize];
     for j in 0..n {
         for i in 0..n {
-            if !bin_is_active(i, j, n, band) {
+            if !bin_in_bounds(i, j, n, bounds) {
                 continue;
             }
             let k = wave_vector(i, j, n, band.tile_length);
@@ -258,10 +263,11 @@ pub fn initial_spectrum(
 /// The expected height variance of one cascade's discrete field, m²: `Σ_active Ψ(k⃗) Δk²`.
 pub fn discrete_variance(p: &SpectrumParams, band: &CascadeBand, n: u32) -> f64 {
     let dk = band.delta_k();
+    let bounds = band.r2_bounds();
     let mut sum = 0.0;
     for j in 0..n {
         for i in 0..n {
-            if bin_is_active(i, j, n, band) {
+            if bin_in_bounds(i, j, n, bounds) {
                 sum += directional_spectrum(wave_vector(i, j, n, band.tile_length), p);
             }
         }
