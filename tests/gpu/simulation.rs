@@ -587,18 +587,29 @@ fn every_stage_reports_its_time_to_render_diagnostics() {
             fft_algorithm: algorithm,
             ..settings.clone()
         };
-        stage_times(settings, frames);
+        stage_times(settings, frames, None);
+    }
+    if !software {
+        // Half-precision outputs, and the default settings (3 cascades of 256²).
+        stage_times(settings, frames, Some(OceanTexturePrecision::Half));
+        let mut defaults = OceanSettings::default();
+        defaults.validate();
+        stage_times(defaults, frames, None);
     }
 }
 
-fn stage_times(settings: OceanSettings, frames: u32) {
+fn stage_times(settings: OceanSettings, frames: u32, precision: Option<OceanTexturePrecision>) {
     use bevy::{diagnostic::DiagnosticsStore, render::diagnostic::RenderDiagnosticsPlugin};
     let fft_size = settings.fft_size;
     let algorithm = settings.fft_algorithm;
     let mut app = GpuApp::new(|app| {
+        if let Some(precision) = precision {
+            app.insert_resource(precision);
+        }
         app.insert_resource(settings)
             .add_plugins((OceanPlugin, RenderDiagnosticsPlugin));
     });
+    let precision = *app.app.world().resource::<OceanTexturePrecision>();
     wait_for_simulation(&mut app);
     let timestamps = app
         .render_world()
@@ -644,7 +655,7 @@ fn stage_times(settings: OceanSettings, frames: u32) {
             let p95 = samples[samples.len() * 95 / 100];
             total += median;
             eprintln!(
-                "{algorithm:?} GPU time {stage}: median {:.1} µs, p95 {:.1} µs ({} samples, N = {fft_size}, {} cascades, {})",
+                "{algorithm:?} {precision:?} GPU time {stage}: median {:.1} µs, p95 {:.1} µs ({} samples, N = {fft_size}, {} cascades, {})",
                 median * 1000.0,
                 p95 * 1000.0,
                 samples.len(),
@@ -653,7 +664,7 @@ fn stage_times(settings: OceanSettings, frames: u32) {
             );
         }
         eprintln!(
-            "{algorithm:?} GPU time per step (sum of medians): {:.1} µs",
+            "{algorithm:?} {precision:?} N = {fft_size} GPU time per step (sum of medians): {:.1} µs",
             total * 1000.0
         );
     } else {
