@@ -82,24 +82,8 @@ struct CascadeFields {
 impl OceanWaveQuery {
     /// Builds the queries for validated settings (the initial spectrum of every cascade, in f64).
     pub fn new(settings: &OceanSettings) -> Self {
-        let params = settings.spectrum_params();
-        let cascades = settings
-            .cascade_bands()
-            .into_iter()
-            .enumerate()
-            .map(|(c, band)| {
-                ReferenceCascade::new(
-                    &params,
-                    band,
-                    settings.fft_size,
-                    settings.seed,
-                    c as u32,
-                    f64::from(settings.loop_period),
-                )
-            })
-            .collect();
         Self {
-            cascades,
+            cascades: ReferenceCascade::all(settings),
             choppiness: f64::from(settings.choppiness),
             cached: None,
         }

@@ -142,6 +142,26 @@ impl ReferenceFields {
 }
 
 impl ReferenceCascade {
+    /// Every cascade of the ocean that validated `settings` describe.
+    pub fn all(settings: &crate::settings::OceanSettings) -> Vec<Self> {
+        let params = settings.spectrum_params();
+        settings
+            .cascade_bands()
+            .into_iter()
+            .enumerate()
+            .map(|(c, band)| {
+                Self::new(
+                    &params,
+                    band,
+                    settings.fft_size,
+                    settings.seed,
+                    c as u32,
+                    f64::from(settings.loop_period),
+                )
+            })
+            .collect()
+    }
+
     /// Builds cascade `cascade` of an ocean with the given spectrum, seed and loop period (s).
     pub fn new(
         params: &SpectrumParams,

@@ -63,22 +63,9 @@ fn wait_for_simulation(app: &mut GpuApp) {
 }
 
 fn reference_fields(settings: &OceanSettings, time: f64) -> Vec<ReferenceFields> {
-    let params = settings.spectrum_params();
-    settings
-        .cascade_bands()
-        .into_iter()
-        .enumerate()
-        .map(|(c, band)| {
-            ReferenceCascade::new(
-                &params,
-                band,
-                settings.fft_size,
-                settings.seed,
-                c as u32,
-                f64::from(settings.loop_period),
-            )
-            .fields(time)
-        })
+    ReferenceCascade::all(settings)
+        .iter()
+        .map(|cascade| cascade.fields(time))
         .collect()
 }
 
