@@ -146,9 +146,6 @@ impl GpuOceanSpectrumParams {
 pub struct GpuOceanFrame {
     /// ⌊frac(t/T)·2³²⌋.
     pub ticks: u32,
-    /// Simulated seconds of this step, |Δt| (foam grows and decays also when time runs
-    /// backward).
-    pub delta_time: f32,
     /// λ.
     pub choppiness: f32,
     /// Jacobian below which foam grows.
@@ -170,7 +167,6 @@ impl GpuOceanFrame {
         let foam = &settings.foam;
         Self {
             ticks: time_ticks(seconds, f64::from(settings.loop_period)),
-            delta_time: dt as f32,
             choppiness: settings.choppiness,
             foam_threshold: foam.threshold,
             foam_growth: (f64::from(foam.growth) * dt) as f32,

@@ -53,8 +53,6 @@ struct OceanSpectrumParams {
 struct OceanFrame {
     // ⌊frac(t/T)·2³²⌋
     ticks: u32,
-    // simulated seconds of this step
-    delta_time: f32,
     // λ
     choppiness: f32,
     foam_threshold: f32,
@@ -64,7 +62,7 @@ struct OceanFrame {
     foam_decay: f32,
     // 1 when foam is simulated
     foam_enabled: u32,
-    // packed complex fields the FFT computes (1..=4)
+    // packed complex fields the FFT computes: 2 without chop, else 4
     field_count: u32,
 }
 
