@@ -198,36 +198,39 @@ impl ReferenceCascade {
 
     /// ĥ(k⃗, t) of every bin at `time` (s).
     pub fn evolved_spectrum(&self, time: f64) -> Vec<Complex64> {
-        let ticks = time_ticks(time, self.period);
-        let n = self.n;
-        let mut out = vec![Complex64::new(0.0, 0.0); (n * n) as usize];
-        for j in 0..n {
-            for i in 0..n {
-                let at = (j * n + i) as usize;
-                let rotation = Complex64::from_polar(1.0, phase(self.frequency_index[at], ticks));
-                let partner = self.h0[self.partner(i, j)];
-                out[at] = self.h0[at] * rotation.conj() + partner.conj() * rotation;
-            }
-        }
-        out
+        self.evolve(time, |forward, backward, _| forward + backward)
     }
 
     /// ∂ĥ/∂t of every bin at `time` (s): `−iω h₀ e^{−iφ} + iω conj(h₀(−k⃗)) e^{iφ}` with the
     /// quantised ω = n·2π/T the phases use.
     pub fn evolved_spectrum_rate(&self, time: f64) -> Vec<Complex64> {
+        let omega0 = std::f64::consts::TAU / self.period;
+        self.evolve(time, |forward, backward, index| {
+            Complex64::new(0.0, f64::from(index) * omega0) * (backward - forward)
+        })
+    }
+
+    /// Combines, for every bin, the two evolved terms `h₀ e^{−iφ}` and `conj(h₀(−k⃗)) e^{iφ}`
+    /// (and the bin's frequency index) at `time`.
+    fn evolve(
+        &self,
+        time: f64,
+        combine: impl Fn(Complex64, Complex64, u32) -> Complex64,
+    ) -> Vec<Complex64> {
         let ticks = time_ticks(time, self.period);
         let n = self.n;
-        let omega0 = std::f64::consts::TAU / self.period;
-        let mut out = vec![Complex64::new(0.0, 0.0); (n * n) as usize];
+        let mut out = Vec::with_capacity((n * n) as usize);
         for j in 0..n {
             for i in 0..n {
                 let at = (j * n + i) as usize;
                 let index = self.frequency_index[at];
                 let rotation = Complex64::from_polar(1.0, phase(index, ticks));
-                let i_omega = Complex64::new(0.0, f64::from(index) * omega0);
                 let partner = self.h0[self.partner(i, j)];
-                out[at] =
-                    -i_omega * self.h0[at] * rotation.conj() + i_omega * partner.conj() * rotation;
+                out.push(combine(
+                    self.h0[at] * rotation.conj(),
+                    partner.conj() * rotation,
+                    index,
+                ));
             }
         }
         out
