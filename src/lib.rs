@@ -50,17 +50,22 @@ pub mod readback;
 pub mod reference;
 pub mod settings;
 pub mod sim;
+pub mod sky;
 pub mod spectrum;
+pub mod surface;
 
 use bevy::prelude::*;
 
 /// Everything most apps need: `use bevy_ocean::prelude::*`.
 pub mod prelude {
     pub use crate::OceanPlugin;
+    pub use crate::material::{OceanDebugView, OceanMaterial, OceanSpecularModel};
     pub use crate::settings::{
         OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFoamSettings, OceanSettings,
     };
     pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision};
+    pub use crate::sky::OceanSky;
+    pub use crate::surface::{OceanCamera, OceanSurface};
 }
 
 /// The ocean: adds the GPU wave simulation driven by the [`settings::OceanSettings`] resource
@@ -69,6 +74,11 @@ pub struct OceanPlugin;
 
 impl Plugin for OceanPlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins((sim::OceanSimulationPlugin, material::OceanMaterialPlugin));
+        app.add_plugins((
+            sim::OceanSimulationPlugin,
+            material::OceanMaterialPlugin,
+            surface::OceanSurfacePlugin,
+            sky::OceanSkyPlugin,
+        ));
     }
 }

@@ -1,16 +1,513 @@
-//! Water shading (design §1.2.6). So far its BRDF: [`brdf`] in plain Rust (the microfacet BRDF,
-//! Fresnel, Blinn–Phong and the Atlas subsurface term) and `brdf.wgsl`, its line-by-line WGSL
-//! port, which a GPU test compares with the Rust one.
+//! Water shading (design §1.2.6): [`OceanMaterial`], a Bevy [`Material`] that displaces the
+//! [`crate::surface`] clipmap by the simulation's textures and shades it.
+//!
+//! Takes the textures of [`crate::sim::OceanImages`], the scene's first `DirectionalLight`
+//! (direction, colour, illuminance, shadow maps, and the atmosphere's transmittance when the
+//! camera has Bevy's `Atmosphere`), the view's environment map (Bevy's atmosphere-generated
+//! one, or [`crate::sky`]'s cubemap of an EXR/HDR image) and `DistanceFog`; produces the lit,
+//! fogged, tonemapped (when the camera tonemaps in shader) surface in the forward pass, and the
+//! displaced surface in the depth, normal and shadow prepasses.
+//!
+//! The radiance toward the eye is (design §1.2.6.1, with design-notes §1's corrections)
+//!
+//! `L_eye = (1 − F) L_scatter + L_specular + F L_env`, then lerped toward the foam colour by
+//! the foam coverage,
+//!
+//! with `F` Schlick's Fresnel at `N·V` from the refractive indices, `L_specular` the GGX
+//! microfacet BRDF with height-correlated Smith masking–shadowing (Heitz, *Understanding the
+//! masking-shadowing function*, 2014) or normalised Blinn–Phong, `L_scatter` the empirical
+//! subsurface term of Atlas (Mihelich and Tcheblokov, GDC 2019) plus the sky's light scattered
+//! by the water body, and `L_env` the environment at the reflected direction with a
+//! roughness-dependent mip. Normals are per pixel, from the summed slope and displacement
+//! derivatives of every cascade (the exact, chop-corrected normal of the displaced surface).
+//!
+//! Distance filtering: the vertex stage samples each cascade's displacement at the mip whose
+//! texel matches the ring's cell size, so far rings do not alias; the fragment stage samples
+//! with hardware mips and adds the slope variance the mips remove (from the spectrum, per
+//! cascade and mip level) and that of the waves shorter than the finest cascade to the GGX
+//! roughness, a LEADR-style filter (Dupuy et al., *Linear efficient antialiased displacement
+//! and reflectance mapping*, 2013): far water gets the broad, dim sun glitter it has in reality
+//! instead of sparkling noise.
+//!
+//! [`brdf`] is the BRDF in plain Rust, mirrored line by line by `brdf.wgsl` and compared with
+//! it on the GPU.
 
 pub mod brdf;
 
-use bevy::{prelude::*, shader::load_shader_library};
+use bevy::{
+    asset::embedded_asset,
+    mesh::MeshVertexBufferLayoutRef,
+    pbr::{MaterialPipeline, MaterialPipelineKey},
+    prelude::*,
+    render::{
+        render_asset::RenderAssets,
+        render_resource::{
+            AsBindGroup, AsBindGroupShaderType, RenderPipelineDescriptor, ShaderType,
+            SpecializedMeshPipelineError,
+        },
+        texture::GpuImage,
+    },
+    shader::{ShaderDefVal, ShaderRef, load_shader_library},
+};
 
-/// Registers the material's WGSL libraries (`bevy_ocean::brdf`). Added by [`crate::OceanPlugin`].
+use crate::{
+    settings::{MAX_CASCADES, OceanSettings},
+    sim::OceanImages,
+    spectrum,
+};
+
+/// Mip levels of the slope-variance table: enough for a 1024² cascade (11 mips) plus one for
+/// "everything filtered out".
+pub const SLOPE_VARIANCE_LEVELS: usize = 12;
+
+/// Cutoff of a box filter of width w: its power transfer |sinc(kw/2)|² falls to ½ at
+/// k = 2.78/w, rad (used for the slopes a mip level removes).
+pub const BOX_FILTER_CUTOFF: f64 = 2.783;
+
+/// Shortest wavelength counted in the unresolved roughness, m (capillary ripples shorter than
+/// this are below any pixel and fade with `short_wave_fade`).
+pub const SHORTEST_ROUGHNESS_WAVELENGTH: f64 = 0.005;
+
+/// Registers [`OceanMaterial`] and its shaders. Added by [`crate::OceanPlugin`].
 pub struct OceanMaterialPlugin;
 
 impl Plugin for OceanMaterialPlugin {
     fn build(&self, app: &mut App) {
         load_shader_library!(app, "brdf.wgsl");
+        load_shader_library!(app, "surface.wgsl");
+        embedded_asset!(app, "ocean_surface.wgsl");
+        embedded_asset!(app, "ocean_surface_prepass.wgsl");
+        app.add_plugins(MaterialPlugin::<OceanMaterial>::default())
+            .register_type::<OceanSpecularModel>()
+            .register_type::<OceanDebugView>()
+            .add_systems(
+                PostUpdate,
+                sync_ocean_materials.after(crate::sim::OceanSystems::Simulate),
+            );
+    }
+}
+
+/// The specular model of the sun's reflection.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
+pub enum OceanSpecularModel {
+    /// GGX microfacet BRDF with height-correlated Smith masking–shadowing and Schlick Fresnel at
+    /// the half vector.
+    #[default]
+    Ggx,
+    /// Normalised Blinn–Phong `(s + 8)/(8π) (N·H)^s` times Schlick Fresnel (the design's
+    /// cheaper alternative; `s` from [`OceanMaterial::shininess`]).
+    BlinnPhong,
+}
+
+/// What the surface shows: the shaded water, or one input of the shading for debugging.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
+pub enum OceanDebugView {
+    /// The shaded surface.
+    #[default]
+    Shaded,
+    /// World-space normal as colour (`0.5 + 0.5 N`).
+    Normal,
+    /// Foam coverage (white) over the Jacobian (red where J < 1, the crests).
+    Foam,
+    /// The GGX roughness after the distance filter (grey level).
+    Roughness,
+    /// Fresnel reflectance F at N·V.
+    Fresnel,
+    /// Which cascades contribute: red, green, blue, white for cascades 0–3, by the weight of
+    /// their slopes.
+    Cascades,
+}
+
+/// The ocean's material. Every field is live: edit the asset (`Assets<OceanMaterial>`) and
+/// the next frame shows it. Values out of range are clamped in the shader uniform (NaN gives
+/// the default).
+///
+/// The textures and the simulation's geometry fields (`images`, `tile_lengths`, …) are
+/// written by the plugin from [`OceanImages`] and [`OceanSettings`] every time those change.
+#[derive(Asset, AsBindGroup, Clone, Debug, Reflect)]
+#[uniform(100, GpuOceanMaterial)]
+#[reflect(Debug)]
+pub struct OceanMaterial {
+    /// Refractive index of the water, in [1, 3]. Default 1.333 (F0 ≈ 0.020 against air).
+    pub water_ior: f32,
+    /// Refractive index of the air, in [1, 3]. Default 1.0.
+    pub air_ior: f32,
+    /// Perceptual roughness of the water where the simulation resolves every wave, in
+    /// [0.03, 1]. Default 0.04. The distance filter and foam add to it.
+    pub roughness: f32,
+    /// Scale of the slope variance the filter adds for unresolved and filtered-out waves, in
+    /// [0, 4]. Default 1 (as the spectrum predicts); 0 turns the LEADR-style filter off.
+    pub roughness_filter: f32,
+    /// The sun's specular model. Default [`OceanSpecularModel::Ggx`].
+    pub specular_model: OceanSpecularModel,
+    /// Blinn–Phong shininess s, in [1, 100 000]. Default 1000. Only for
+    /// [`OceanSpecularModel::BlinnPhong`].
+    pub shininess: f32,
+    /// Water scatter colour C_ss (linear RGB albedo-like factor), each in [0, 1].
+    /// Default (0.016, 0.070, 0.110).
+    pub scatter_color: LinearRgba,
+    /// k₁ of Atlas: light through wave crests toward a viewer looking at the sun, per metre of
+    /// wave height, in [0, 100]. Default 0.6.
+    pub crest_scatter: f32,
+    /// k₂ of Atlas: light scattered up toward the viewer, in [0, 100]. Default 0.05.
+    pub view_scatter: f32,
+    /// k₃ of Atlas: Lambertian scattering of the sun, in [0, 100]. Default 0.02.
+    pub lambert_scatter: f32,
+    /// k₄ of Atlas: light scattered by air bubbles, in [0, 100]. Default 0.4.
+    pub bubble_scatter: f32,
+    /// Air bubble colour C_f (linear RGB), each in [0, 1]. Default (0.0, 0.02, 0.016).
+    pub bubble_color: LinearRgba,
+    /// Air bubble density P_f of clear water, in [0, 1]; foam adds its coverage. Default 0.1.
+    pub bubble_density: f32,
+    /// Sky light scattered by the water body (irradiance of the environment at the normal times
+    /// C_ss), in [0, 10]. Default 0.3. An extension of the design, which has no ambient term.
+    pub ambient_scatter: f32,
+    /// Foam albedo (linear RGB), each in [0, 1]. Default (0.80, 0.85, 0.87).
+    pub foam_color: LinearRgba,
+    /// Perceptual roughness of foam-covered water, in [0.03, 1]. Default 0.7.
+    pub foam_roughness: f32,
+    /// Scale of the foam coverage, in [0, 10]; 0 hides foam. Default 1.
+    pub foam_strength: f32,
+    /// Scale of the environment's radiance, in [0, 100]. Default 1.
+    pub environment_intensity: f32,
+    /// Sky radiance reflected when the view has no environment map: zenith colour (linear
+    /// RGB, times the camera's exposure like any radiance). Default (0.2, 0.4, 0.9)·3000.
+    pub fallback_sky_zenith: LinearRgba,
+    /// Fallback sky radiance at the horizon (see `fallback_sky_zenith`). Default
+    /// (0.7, 0.8, 0.9)·4000.
+    pub fallback_sky_horizon: LinearRgba,
+    /// Radius of the planet the surface curves with, m: 0 draws a flat sea, else in
+    /// [1 000 000, 100 000 000]. Default 6 360 000 (Bevy's `Atmosphere::earth`), so the sea
+    /// meets the sky at the true horizon.
+    pub planet_radius: f32,
+    /// Mip bias of the vertex displacement, in [-4, 4]: negative keeps more detail in the
+    /// geometry at the risk of aliasing. Default 0.
+    pub displacement_lod_bias: f32,
+    /// What to show. Default [`OceanDebugView::Shaded`].
+    pub debug_view: OceanDebugView,
+
+    /// Displacement and height ([`OceanImages::displacement`]); set by the plugin.
+    #[texture(101, dimension = "2d_array")]
+    #[sampler(102)]
+    pub displacement: Handle<Image>,
+    /// Slopes and displacement derivatives ([`OceanImages::derivatives`]); set by the plugin.
+    #[texture(103, dimension = "2d_array")]
+    pub derivatives: Handle<Image>,
+    /// Foam coverage and Jacobian ([`OceanImages::foam`]); set by the plugin.
+    #[texture(104, dimension = "2d_array")]
+    pub foam: Handle<Image>,
+    /// What the shader needs of the simulation; set by the plugin.
+    pub simulation: OceanMaterialSimulation,
+}
+
+/// The simulation's geometry as the material needs it; written by the plugin.
+#[derive(Clone, Debug, Default, PartialEq, Reflect)]
+pub struct OceanMaterialSimulation {
+    /// Tile length of each cascade, m (unused entries 0).
+    pub tile_lengths: [f32; MAX_CASCADES],
+    /// Number of cascades.
+    pub cascades: u32,
+    /// Texels per side N.
+    pub fft_size: u32,
+    /// Slope variance (both axes summed) that mip level m of cascade i leaves out:
+    /// `slope_variance[m][i]`, from the spectrum.
+    pub slope_variance: [[f32; MAX_CASCADES]; SLOPE_VARIANCE_LEVELS],
+    /// Slope variance of the waves shorter than the finest cascade (to 5 mm), both axes.
+    pub unresolved_slope_variance: f32,
+}
+
+impl OceanMaterialSimulation {
+    /// The simulation's geometry for `settings` (validated).
+    pub fn from_settings(settings: &OceanSettings) -> Self {
+        let params = settings.spectrum_params();
+        let bands = settings.cascade_bands();
+        let n = settings.fft_size;
+        let mut out = Self {
+            cascades: bands.len() as u32,
+            fft_size: n,
+            ..default()
+        };
+        for (i, band) in bands.iter().enumerate().take(MAX_CASCADES) {
+            out.tile_lengths[i] = band.tile_length as f32;
+            let texel = band.tile_length / f64::from(n);
+            let k_low = band.k_min.max(band.delta_k());
+            for (m, level) in out.slope_variance.iter_mut().enumerate() {
+                let cutoff = BOX_FILTER_CUTOFF / (texel * (m as f64).exp2());
+                level[i] = if m + 1 == SLOPE_VARIANCE_LEVELS {
+                    spectrum::band_slope_variance(&params, k_low, band.k_max)
+                } else {
+                    spectrum::band_slope_variance(&params, cutoff.max(k_low), band.k_max)
+                } as f32;
+            }
+        }
+        let k_top = bands.last().map_or(0.0, |b| b.k_max);
+        out.unresolved_slope_variance = spectrum::band_slope_variance(
+            &params,
+            k_top,
+            std::f64::consts::TAU / SHORTEST_ROUGHNESS_WAVELENGTH,
+        ) as f32;
+        out
+    }
+}
+
+impl Default for OceanMaterial {
+    fn default() -> Self {
+        Self {
+            water_ior: brdf::WATER_IOR,
+            air_ior: brdf::AIR_IOR,
+            roughness: 0.04,
+            roughness_filter: 1.0,
+            specular_model: OceanSpecularModel::Ggx,
+            shininess: 1000.0,
+            scatter_color: LinearRgba::rgb(0.016, 0.070, 0.110),
+            crest_scatter: 0.6,
+            view_scatter: 0.05,
+            lambert_scatter: 0.02,
+            bubble_scatter: 0.4,
+            bubble_color: LinearRgba::rgb(0.0, 0.02, 0.016),
+            bubble_density: 0.1,
+            ambient_scatter: 0.3,
+            foam_color: LinearRgba::rgb(0.80, 0.85, 0.87),
+            foam_roughness: 0.7,
+            foam_strength: 1.0,
+            environment_intensity: 1.0,
+            fallback_sky_zenith: LinearRgba::rgb(0.2, 0.4, 0.9) * 3000.0,
+            fallback_sky_horizon: LinearRgba::rgb(0.7, 0.8, 0.9) * 4000.0,
+            planet_radius: 6_360_000.0,
+            displacement_lod_bias: 0.0,
+            debug_view: OceanDebugView::Shaded,
+            displacement: Handle::default(),
+            derivatives: Handle::default(),
+            foam: Handle::default(),
+            simulation: OceanMaterialSimulation::default(),
+        }
+    }
+}
+
+/// The material's uniform, `OceanMaterial` in `surface.wgsl`.
+#[derive(Clone, Copy, Debug, Default, ShaderType)]
+pub struct GpuOceanMaterial {
+    /// Tile length per cascade, m.
+    pub tile_lengths: Vec4,
+    /// `slope_variance[m]`: per cascade.
+    pub slope_variance: [Vec4; SLOPE_VARIANCE_LEVELS],
+    /// rgb: C_ss; a: k₁.
+    pub scatter: Vec4,
+    /// rgb: C_f; a: P_f.
+    pub bubbles: Vec4,
+    /// rgb: foam albedo; a: foam roughness.
+    pub foam: Vec4,
+    /// rgb: fallback zenith radiance.
+    pub sky_zenith: Vec4,
+    /// rgb: fallback horizon radiance.
+    pub sky_horizon: Vec4,
+    /// Number of cascades.
+    pub cascade_count: u32,
+    /// N as a float.
+    pub fft_size: f32,
+    /// Unresolved slope variance × filter scale.
+    pub unresolved_slope_variance: f32,
+    /// Filter scale on the table.
+    pub roughness_filter: f32,
+    /// Base perceptual roughness.
+    pub roughness: f32,
+    /// Fresnel F0.
+    pub normal_reflectance: f32,
+    /// 0 GGX, 1 Blinn–Phong.
+    pub specular_model: u32,
+    /// Blinn–Phong exponent.
+    pub shininess: f32,
+    /// k₂.
+    pub view_scatter: f32,
+    /// k₃.
+    pub lambert_scatter: f32,
+    /// k₄.
+    pub bubble_scatter: f32,
+    /// Ambient scatter.
+    pub ambient_scatter: f32,
+    /// Foam coverage scale.
+    pub foam_strength: f32,
+    /// Environment scale.
+    pub environment_intensity: f32,
+    /// Planet radius, m (0: flat).
+    pub planet_radius: f32,
+    /// Vertex mip bias.
+    pub displacement_lod_bias: f32,
+    /// [`OceanDebugView`] as an index.
+    pub debug_view: u32,
+}
+
+/// `value` clamped to `[lo, hi]`, `default` when NaN or infinite.
+fn bounded(value: f32, lo: f32, hi: f32, default: f32) -> f32 {
+    if value.is_finite() {
+        value.clamp(lo, hi)
+    } else {
+        default
+    }
+}
+
+fn bounded_color(color: LinearRgba, hi: f32, default: LinearRgba) -> Vec3 {
+    let c = color.to_vec3();
+    let d = default.to_vec3();
+    Vec3::new(
+        bounded(c.x, 0.0, hi, d.x),
+        bounded(c.y, 0.0, hi, d.y),
+        bounded(c.z, 0.0, hi, d.z),
+    )
+}
+
+impl AsBindGroupShaderType<GpuOceanMaterial> for OceanMaterial {
+    fn as_bind_group_shader_type(&self, _images: &RenderAssets<GpuImage>) -> GpuOceanMaterial {
+        let d = OceanMaterial::default();
+        let sim = &self.simulation;
+        let mut slope_variance = [Vec4::ZERO; SLOPE_VARIANCE_LEVELS];
+        for (out, level) in slope_variance.iter_mut().zip(sim.slope_variance) {
+            *out = Vec4::from_array(level).max(Vec4::ZERO);
+        }
+        let planet_radius = if self.planet_radius == 0.0 {
+            0.0
+        } else {
+            bounded(self.planet_radius, 1.0e6, 1.0e8, d.planet_radius)
+        };
+        let (water, air) = (
+            bounded(self.water_ior, 1.0, 3.0, d.water_ior),
+            bounded(self.air_ior, 1.0, 3.0, d.air_ior),
+        );
+        GpuOceanMaterial {
+            tile_lengths: Vec4::from_array(sim.tile_lengths),
+            slope_variance,
+            scatter: bounded_color(self.scatter_color, 1.0, d.scatter_color).extend(bounded(
+                self.crest_scatter,
+                0.0,
+                100.0,
+                d.crest_scatter,
+            )),
+            bubbles: bounded_color(self.bubble_color, 1.0, d.bubble_color).extend(bounded(
+                self.bubble_density,
+                0.0,
+                1.0,
+                d.bubble_density,
+            )),
+            foam: bounded_color(self.foam_color, 1.0, d.foam_color).extend(bounded(
+                self.foam_roughness,
+                brdf::MIN_ROUGHNESS,
+                1.0,
+                d.foam_roughness,
+            )),
+            sky_zenith: bounded_color(self.fallback_sky_zenith, 1e9, d.fallback_sky_zenith)
+                .extend(0.0),
+            sky_horizon: bounded_color(self.fallback_sky_horizon, 1e9, d.fallback_sky_horizon)
+                .extend(0.0),
+            cascade_count: sim.cascades.min(MAX_CASCADES as u32),
+            fft_size: sim.fft_size.max(1) as f32,
+            unresolved_slope_variance: sim.unresolved_slope_variance.max(0.0),
+            roughness_filter: bounded(self.roughness_filter, 0.0, 4.0, 1.0),
+            roughness: bounded(self.roughness, brdf::MIN_ROUGHNESS, 1.0, d.roughness),
+            normal_reflectance: brdf::fresnel_f0(air, water),
+            specular_model: match self.specular_model {
+                OceanSpecularModel::Ggx => 0,
+                OceanSpecularModel::BlinnPhong => 1,
+            },
+            shininess: bounded(self.shininess, 1.0, 1.0e5, d.shininess),
+            view_scatter: bounded(self.view_scatter, 0.0, 100.0, d.view_scatter),
+            lambert_scatter: bounded(self.lambert_scatter, 0.0, 100.0, d.lambert_scatter),
+            bubble_scatter: bounded(self.bubble_scatter, 0.0, 100.0, d.bubble_scatter),
+            ambient_scatter: bounded(self.ambient_scatter, 0.0, 10.0, d.ambient_scatter),
+            foam_strength: bounded(self.foam_strength, 0.0, 10.0, d.foam_strength),
+            environment_intensity: bounded(self.environment_intensity, 0.0, 100.0, 1.0),
+            planet_radius,
+            displacement_lod_bias: bounded(self.displacement_lod_bias, -4.0, 4.0, 0.0),
+            debug_view: self.debug_view as u32,
+        }
+    }
+}
+
+/// The WGSL constants of the surface shaders, defined here once.
+pub fn surface_shader_defs() -> Vec<ShaderDefVal> {
+    let mut defs = brdf::brdf_shader_defs();
+    defs.push(ShaderDefVal::UInt(
+        "OCEAN_MAX_CASCADES".into(),
+        MAX_CASCADES as u32,
+    ));
+    defs.push(ShaderDefVal::UInt(
+        "SLOPE_VARIANCE_LEVELS".into(),
+        SLOPE_VARIANCE_LEVELS as u32,
+    ));
+    defs
+}
+
+impl Material for OceanMaterial {
+    fn vertex_shader() -> ShaderRef {
+        "embedded://bevy_ocean/material/ocean_surface.wgsl".into()
+    }
+
+    fn fragment_shader() -> ShaderRef {
+        "embedded://bevy_ocean/material/ocean_surface.wgsl".into()
+    }
+
+    fn prepass_vertex_shader() -> ShaderRef {
+        "embedded://bevy_ocean/material/ocean_surface_prepass.wgsl".into()
+    }
+
+    fn specialize(
+        _pipeline: &MaterialPipeline,
+        descriptor: &mut RenderPipelineDescriptor,
+        _layout: &MeshVertexBufferLayoutRef,
+        _key: MaterialPipelineKey<Self>,
+    ) -> Result<(), SpecializedMeshPipelineError> {
+        let defs = surface_shader_defs();
+        descriptor.vertex.shader_defs.extend(defs.iter().cloned());
+        if let Some(fragment) = descriptor.fragment.as_mut() {
+            fragment.shader_defs.extend(defs);
+        }
+        // Steep crests show their back faces at grazing angles: draw both sides.
+        descriptor.primitive.cull_mode = None;
+        Ok(())
+    }
+}
+
+/// Writes the simulation's textures and geometry into every [`OceanMaterial`] whose copy is
+/// stale: when [`OceanImages`] or [`OceanSettings`] change, and into new materials.
+pub fn sync_ocean_materials(
+    settings: Res<OceanSettings>,
+    images: Option<Res<OceanImages>>,
+    mut materials: ResMut<Assets<OceanMaterial>>,
+    mut events: MessageReader<AssetEvent<OceanMaterial>>,
+    mut cached: Local<Option<OceanMaterialSimulation>>,
+) {
+    let Some(images) = images else {
+        return;
+    };
+    let added = events.read().any(|e| {
+        matches!(
+            e,
+            AssetEvent::Added { .. } | AssetEvent::LoadedWithDependencies { .. }
+        )
+    });
+    if settings.is_changed() || cached.is_none() {
+        *cached = Some(OceanMaterialSimulation::from_settings(&settings));
+    } else if !added && !images.is_changed() {
+        return;
+    }
+    let Some(simulation) = cached.as_ref() else {
+        return;
+    };
+    let stale: Vec<AssetId<OceanMaterial>> = materials
+        .iter()
+        .filter(|(_, m)| {
+            m.displacement != images.displacement
+                || m.derivatives != images.derivatives
+                || m.foam != images.foam
+                || m.simulation != *simulation
+        })
+        .map(|(id, _)| id)
+        .collect();
+    for id in stale {
+        if let Some(mut material) = materials.get_mut(id) {
+            material.displacement = images.displacement.clone();
+            material.derivatives = images.derivatives.clone();
+            material.foam = images.foam.clone();
+            material.simulation = simulation.clone();
+        }
     }
 }

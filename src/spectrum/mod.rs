@@ -73,6 +73,19 @@ pub fn directional_spectrum(k: DVec2, p: &SpectrumParams) -> f64 {
 /// `∫_{k_min}^{k_max} S_TMA(ω(k)) (dω/dk) e^{-k²l²} dk` (the spreading integrates to 1), by
 /// Simpson's rule on a log grid fine enough for 10⁻⁸ relative accuracy.
 pub fn band_variance(p: &SpectrumParams, k_min: f64, k_max: f64) -> f64 {
+    band_moment(p, k_min, k_max, 0, 8192)
+}
+
+/// The slope variance of the continuous spectrum between two wavenumbers, summed over both
+/// horizontal axes (`E[(∂h/∂x)² + (∂h/∂z)²]`, dimensionless): `∫ k² S(k) dk` over the band, on
+/// 1024 log intervals (10⁻⁶ relative accuracy for the default sea). The roughness filter of the
+/// material uses it for the slopes its mips and the simulation leave out.
+pub fn band_slope_variance(p: &SpectrumParams, k_min: f64, k_max: f64) -> f64 {
+    band_moment(p, k_min, k_max, 2, 1024)
+}
+
+/// `∫ k^power S(k) dk` over `[k_min, k_max]` on `steps` log intervals.
+fn band_moment(p: &SpectrumParams, k_min: f64, k_max: f64, power: i32, steps: usize) -> f64 {
     let k_min = k_min.max(1e-6);
     if k_max.is_nan() || k_max <= k_min {
         return 0.0;
@@ -83,8 +96,9 @@ pub fn band_variance(p: &SpectrumParams, k_min: f64, k_max: f64) -> f64 {
             * tma_attenuation(omega, p.dispersion.depth, p.dispersion.gravity)
             * dispersion_derivative(k, &p.dispersion)
             * short_wave_fade(k, p.short_wave_fade)
+            * k.powi(power)
     };
-    integrate_log(density, k_min, k_max, 8192)
+    integrate_log(density, k_min, k_max, steps)
 }
 
 /// `∫_a^b f(x) dx` for 0 < a < b by composite Simpson's rule on a log-spaced grid of `steps`
@@ -319,6 +333,33 @@ mod tests {
             wind_direction: 0.4,
             short_wave_fade: 0.01,
         }
+    }
+
+    #[test]
+    fn slope_variance_matches_the_discrete_spectrum() {
+        // Σ k² Ψ Δk² over a cascade's bins against ∫ k² S dk over its band.
+        let p = moderate_sea();
+        let band = cascade_bands(&[85.0], 256, 4.0)[0];
+        let (n, dk) = (256, band.delta_k());
+        let bounds = band.r2_bounds();
+        let mut discrete = 0.0;
+        for j in 0..n {
+            for i in 0..n {
+                if bin_in_bounds(i, j, n, bounds) {
+                    let k = wave_vector(i, j, n, band.tile_length);
+                    discrete += k.length_squared() * directional_spectrum(k, &p) * dk * dk;
+                }
+            }
+        }
+        let continuous = band_slope_variance(&p, band.k_min.max(dk), band.k_max);
+        let relative = (discrete - continuous).abs() / continuous;
+        assert!(
+            relative < 0.02,
+            "discrete {discrete} vs continuous {continuous}"
+        );
+        // Cox and Munk's clean-sea slope variance at 10 m/s is 0.054; a band of the spectrum
+        // holds part of it.
+        assert!(continuous > 1e-3 && continuous < 0.054, "{continuous}");
     }
 
     #[test]

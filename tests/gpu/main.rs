@@ -9,4 +9,5 @@ mod harness;
 mod harness_tests;
 mod probe;
 mod query;
+mod render;
 mod simulation;

@@ -1,0 +1,201 @@
+// The ocean surface's shared code: the material's bindings, the placement and displacement of
+// the clipmap's vertices (mirrored by src/surface/clipmap.rs `place_vertex`), and the per-pixel
+// sampling of every cascade (normal, foam, filtered-out slope variance). Import-only library;
+// its constants come from Rust as shader defs (`surface_shader_defs`).
+
+#define_import_path bevy_ocean::surface
+
+#import bevy_pbr::mesh_functions::get_world_from_local
+
+// `GpuOceanMaterial` in src/material/mod.rs, field for field.
+struct OceanMaterial {
+    tile_lengths: vec4<f32>,
+    slope_variance: array<vec4<f32>, #{SLOPE_VARIANCE_LEVELS}>,
+    scatter: vec4<f32>,
+    bubbles: vec4<f32>,
+    foam: vec4<f32>,
+    sky_zenith: vec4<f32>,
+    sky_horizon: vec4<f32>,
+    cascade_count: u32,
+    fft_size: f32,
+    unresolved_slope_variance: f32,
+    roughness_filter: f32,
+    roughness: f32,
+    normal_reflectance: f32,
+    specular_model: u32,
+    shininess: f32,
+    view_scatter: f32,
+    lambert_scatter: f32,
+    bubble_scatter: f32,
+    ambient_scatter: f32,
+    foam_strength: f32,
+    environment_intensity: f32,
+    planet_radius: f32,
+    displacement_lod_bias: f32,
+    debug_view: u32,
+}
+
+@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> material: OceanMaterial;
+@group(#{MATERIAL_BIND_GROUP}) @binding(101) var displacement_texture: texture_2d_array<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(102) var surface_sampler: sampler;
+@group(#{MATERIAL_BIND_GROUP}) @binding(103) var derivatives_texture: texture_2d_array<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(104) var foam_texture: texture_2d_array<f32>;
+
+struct SurfaceVertex {
+    // Displaced world position, m.
+    world_position: vec3<f32>,
+    // Undisplaced world position (x, z), m: where the textures are sampled.
+    lagrangian: vec2<f32>,
+    // Height above sea level of the displaced point, m.
+    wave_height: f32,
+    // Unit normal of the surface filtered to the ring's cell size (prepass normals).
+    normal: vec3<f32>,
+}
+
+// Bilinear sample of mip `level` of layer `layer` at `uv` (repeating), from textureLoad and f32
+// arithmetic.
+fn load_bilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, level: u32) -> vec4<f32> {
+    let size = vec2<i32>(textureDimensions(t, level));
+    let p = fract(uv) * vec2<f32>(size) - 0.5;
+    let base = floor(p);
+    let f = p - base;
+    let i0 = (vec2<i32>(base) + size) % size;
+    let i1 = (i0 + 1) % size;
+    let a = textureLoad(t, vec2(i0.x, i0.y), layer, level);
+    let b = textureLoad(t, vec2(i1.x, i0.y), layer, level);
+    let c = textureLoad(t, vec2(i0.x, i1.y), layer, level);
+    let d = textureLoad(t, vec2(i1.x, i1.y), layer, level);
+    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+}
+
+// Trilinear sample at mip `lod` (clamped to the chain). The vertex stage filters by hand, and
+// reads each mip level with a level index that is the same for every vertex (the loop
+// counter): with hardware filtering, or a level that differs between the vertices a GPU
+// shades together, llvmpipe returns batch-dependent values for the same vertex, which opens
+// cracks between triangles.
+fn sample_trilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, lod: f32) -> vec4<f32> {
+    let levels = textureNumLevels(t);
+    let l = clamp(lod, 0.0, f32(levels - 1u));
+    let l0 = u32(floor(l));
+    let l1 = min(l0 + 1u, levels - 1u);
+    let w = l - floor(l);
+    var out = vec4<f32>(0.0);
+    for (var m = 0u; m < levels; m += 1u) {
+        if m == l0 {
+            out += (1.0 - w) * load_bilinear(t, uv, layer, m);
+        }
+        if m == l1 {
+            out += w * load_bilinear(t, uv, layer, m);
+        }
+    }
+    return out;
+}
+
+// A clipmap vertex (`[x, cell side, z]`, m) around the followed camera, whose position is the
+// mesh's translation (y: sea level): snapped to its ring's cells, displaced by every cascade at
+// the mip whose texel matches the cell, and bent down by the planet's curvature.
+fn place_vertex(local: vec3<f32>, instance_index: u32) -> SurfaceVertex {
+    let anchor = get_world_from_local(instance_index)[3].xyz;
+    let spacing = local.y;
+    let origin = floor(anchor.xz / spacing + 0.5) * spacing;
+    let x0 = origin + local.xz;
+
+    var displacement = vec3<f32>(0.0);
+    var derivatives = vec4<f32>(0.0);
+    var cross_term = 0.0;
+    for (var i = 0u; i < material.cascade_count; i += 1u) {
+        let tile = material.tile_lengths[i];
+        let lod = max(log2(spacing * material.fft_size / tile) + material.displacement_lod_bias, 0.0);
+        let d = sample_trilinear(displacement_texture, x0 / tile, i, lod);
+        displacement += d.xyz;
+        cross_term += d.w;
+        derivatives += sample_trilinear(derivatives_texture, x0 / tile, i, lod);
+    }
+
+    var drop = 0.0;
+    if material.planet_radius > 0.0 {
+        let d = x0 - anchor.xz;
+        drop = dot(d, d) / (2.0 * material.planet_radius);
+    }
+    var out: SurfaceVertex;
+    out.world_position = vec3(x0.x + displacement.x, anchor.y + displacement.y - drop, x0.y + displacement.z);
+    out.lagrangian = x0;
+    out.wave_height = displacement.y;
+    out.normal = surface_normal(derivatives, cross_term);
+    return out;
+}
+
+// The unit normal of the displaced surface from the summed derivatives (∂h/∂x, ∂h/∂z, λ∂Dx/∂x,
+// λ∂Dz/∂z) and λ∂Dx/∂z: the cross product of its tangents along z and x; the height field's
+// normal where the surface folds (J < 0) or the input is not finite.
+fn surface_normal(derivatives: vec4<f32>, cross_term: f32) -> vec3<f32> {
+    let tangent_x = vec3(1.0 + derivatives.z, derivatives.x, cross_term);
+    let tangent_z = vec3(cross_term, derivatives.y, 1.0 + derivatives.w);
+    var n = cross(tangent_z, tangent_x);
+    if !(n.y > 1e-3) {
+        n = vec3(-derivatives.x, 1.0, -derivatives.y);
+    }
+    n = normalize(n);
+    if !all(n == n) {
+        n = vec3(0.0, 1.0, 0.0);
+    }
+    return n;
+}
+
+struct SurfaceSample {
+    // Unit normal of the displaced surface.
+    normal: vec3<f32>,
+    // Foam coverage of all cascades, 0..1 (before `foam_strength`).
+    foam: f32,
+    // Smallest Jacobian of the cascades.
+    jacobian: f32,
+    // Slope variance (both axes) the mips and the simulation leave out, before the filter scale.
+    filtered_slope_variance: f32,
+    // Slope magnitude per cascade (debug view).
+    cascade_slopes: vec4<f32>,
+}
+
+// Every cascade at the pixel, with hardware mips; the slope variance the chosen mip removed comes
+// from the table computed from the spectrum, at the level an 8× anisotropic filter picks.
+fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
+    var hx = 0.0;
+    var hz = 0.0;
+    var dxx = 0.0;
+    var dzz = 0.0;
+    var dxz = 0.0;
+    var clear = 1.0;
+    var jacobian = 2.0;
+    var variance = material.unresolved_slope_variance;
+    var slopes = vec4<f32>(0.0);
+    let top = f32(#{SLOPE_VARIANCE_LEVELS}u - 1u);
+    for (var i = 0u; i < material.cascade_count; i += 1u) {
+        let tile = material.tile_lengths[i];
+        let uv = lagrangian / tile;
+        let d = textureSample(derivatives_texture, surface_sampler, uv, i);
+        let cross_term = textureSample(displacement_texture, surface_sampler, uv, i).w;
+        let f = textureSample(foam_texture, surface_sampler, uv, i);
+        hx += d.x;
+        hz += d.y;
+        dxx += d.z;
+        dzz += d.w;
+        dxz += cross_term;
+        clear *= 1.0 - clamp(f.x, 0.0, 1.0);
+        jacobian = min(jacobian, f.y);
+        slopes[i] = length(d.xy);
+
+        let texels = uv * material.fft_size;
+        let major = max(length(dpdx(texels)), length(dpdy(texels)));
+        let minor = min(length(dpdx(texels)), length(dpdy(texels)));
+        let lod = clamp(log2(max(max(minor, major / 8.0), 1e-6)), 0.0, top);
+        let m0 = u32(floor(lod));
+        let m1 = min(m0 + 1u, #{SLOPE_VARIANCE_LEVELS}u - 1u);
+        variance += mix(material.slope_variance[m0][i], material.slope_variance[m1][i], fract(lod));
+    }
+    var out: SurfaceSample;
+    out.normal = surface_normal(vec4(hx, hz, dxx, dzz), dxz);
+    out.foam = 1.0 - clear;
+    out.jacobian = jacobian;
+    out.filtered_slope_variance = variance;
+    out.cascade_slopes = slopes;
+    return out;
+}

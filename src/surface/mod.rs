@@ -1,0 +1,230 @@
+//! Ocean geometry: a camera-following clipmap that reaches the horizon.
+//!
+//! Takes an entity with [`OceanSurface`] and produces its mesh (a [`clipmap`] of concentric
+//! rings, finest at the camera), keeps the entity's horizontal position on the followed camera
+//! ([`OceanCamera`], else the first active 3D camera) and gives it bounds that contain the
+//! displaced, curved surface, so visible waves are never culled. The vertex shader of
+//! [`crate::material::OceanMaterial`] snaps every ring to its own cell size (no swimming) and
+//! displaces it by the simulation; the technique is the geometry clipmap of Losasso and Hoppe
+//! (*Geometry clipmaps*, SIGGRAPH 2004) with the rings joined by zipper strips instead of
+//! Asirvatham and Hoppe's trims (GPU Gems 2, ch. 2), so one static mesh serves every camera
+//! position.
+//!
+//! The surface's `Transform` gives the sea level (its y); x and z are overwritten every frame,
+//! rotation and scale are ignored.
+
+pub mod clipmap;
+
+use bevy::{
+    asset::RenderAssetUsages,
+    camera::{primitives::Aabb, visibility::NoAutoAabb},
+    mesh::{Indices, PrimitiveTopology},
+    prelude::*,
+};
+
+use crate::{material::OceanMaterial, settings::OceanSettings};
+use clipmap::{ClipmapLayout, build_clipmap};
+
+/// The ocean surface: spawn an entity with it (and optionally a `Transform` for the sea level
+/// and a [`MeshMaterial3d<OceanMaterial>`]; a default material is added if none is given).
+///
+/// The default reaches 1 000 km from the camera (beyond the horizon from 10 km up) with
+/// 57 600 vertices, 25 cm apart at the camera.
+#[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default)]
+#[require(Transform, Visibility)]
+pub struct OceanSurface {
+    /// Cell side of the finest ring, m, in [0.01, 100]. Default 0.25. Each ring doubles it.
+    pub base_spacing: f32,
+    /// Half-size of every ring in its own cells, an even number in [4, 128]. Default 32 (a
+    /// finer or coarser mesh at the same reach: vertices grow as its square).
+    pub ring_cells: u32,
+    /// Number of rings, in [1, 24]. Default 18. The mesh reaches
+    /// `ring_cells · base_spacing · 2^(levels − 1)` from the camera.
+    pub levels: u32,
+}
+
+impl Default for OceanSurface {
+    fn default() -> Self {
+        Self {
+            base_spacing: 0.25,
+            ring_cells: 32,
+            levels: 18,
+        }
+    }
+}
+
+impl OceanSurface {
+    /// Clamps every field into its range, warning once per changed field.
+    pub fn validate(&mut self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        let mut clamp_f32 = |name: &str, value: &mut f32, lo: f32, hi: f32, default: f32| {
+            let fixed = if value.is_finite() {
+                value.clamp(lo, hi)
+            } else {
+                default
+            };
+            if fixed != *value {
+                warnings.push(format!(
+                    "OceanSurface::{name} = {value} is outside [{lo}, {hi}]; using {fixed}"
+                ));
+                *value = fixed;
+            }
+        };
+        clamp_f32("base_spacing", &mut self.base_spacing, 0.01, 100.0, 0.25);
+        let cells = (self.ring_cells.clamp(4, 128) / 2) * 2;
+        if cells != self.ring_cells {
+            warnings.push(format!(
+                "OceanSurface::ring_cells = {} must be even and in [4, 128]; using {cells}",
+                self.ring_cells
+            ));
+            self.ring_cells = cells;
+        }
+        let levels = self.levels.clamp(1, 24);
+        if levels != self.levels {
+            warnings.push(format!(
+                "OceanSurface::levels = {} is outside [1, 24]; using {levels}",
+                self.levels
+            ));
+            self.levels = levels;
+        }
+        warnings
+    }
+
+    /// The mesh layout of these (validated) settings.
+    pub fn layout(&self) -> ClipmapLayout {
+        ClipmapLayout {
+            base_spacing: self.base_spacing,
+            ring_cells: self.ring_cells,
+            levels: self.levels,
+        }
+    }
+
+    /// The clipmap as a Bevy mesh (positions only: `[x, cell side, z]`, see [`clipmap`]).
+    pub fn mesh(&self) -> Mesh {
+        let clipmap = build_clipmap(&self.layout());
+        Mesh::new(
+            PrimitiveTopology::TriangleList,
+            RenderAssetUsages::RENDER_WORLD,
+        )
+        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, clipmap.vertices)
+        .with_inserted_indices(Indices::U32(clipmap.indices))
+    }
+}
+
+/// Marks the camera the ocean surfaces follow and refine around. Without it they follow the
+/// active 3D camera of lowest order.
+#[derive(Component, Clone, Copy, Debug, Default, Reflect)]
+#[reflect(Component, Default)]
+pub struct OceanCamera;
+
+/// Adds the surface systems. Added by [`crate::OceanPlugin`].
+pub struct OceanSurfacePlugin;
+
+impl Plugin for OceanSurfacePlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<OceanSurface>()
+            .register_type::<OceanCamera>()
+            .add_systems(
+                PostUpdate,
+                (
+                    build_ocean_surfaces,
+                    follow_ocean_camera,
+                    update_ocean_surface_bounds,
+                )
+                    .chain()
+                    .before(TransformSystems::Propagate),
+            );
+    }
+}
+
+/// A surface whose settings changed, and whether it has a material.
+type ChangedSurface<'a> = (
+    Entity,
+    &'a mut OceanSurface,
+    Has<MeshMaterial3d<OceanMaterial>>,
+);
+
+/// Validates new or changed [`OceanSurface`]s and gives them their mesh, and a default material
+/// when they have none.
+pub fn build_ocean_surfaces(
+    mut commands: Commands,
+    mut surfaces: Query<ChangedSurface, Changed<OceanSurface>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<OceanMaterial>>,
+) {
+    for (entity, mut surface, has_material) in &mut surfaces {
+        let mut validated = surface.clone();
+        for warning in validated.validate() {
+            warn!("bevy_ocean: {warning}");
+        }
+        if validated != *surface {
+            // Written back without retriggering this system next frame.
+            *surface.bypass_change_detection() = validated.clone();
+        }
+        let mut entity = commands.entity(entity);
+        entity.insert((Mesh3d(meshes.add(validated.mesh())), NoAutoAabb));
+        if !has_material {
+            entity.insert(MeshMaterial3d(materials.add(OceanMaterial::default())));
+        }
+    }
+}
+
+/// Moves every surface horizontally onto the followed camera (keeping its sea level).
+pub fn follow_ocean_camera(
+    cameras: Query<(&Camera, &GlobalTransform, Has<OceanCamera>), With<Camera3d>>,
+    mut surfaces: Query<&mut Transform, With<OceanSurface>>,
+) {
+    let followed = cameras
+        .iter()
+        .filter(|(camera, _, _)| camera.is_active)
+        .min_by_key(|(camera, _, marked)| (!marked, camera.order))
+        .map(|(_, transform, _)| transform.translation());
+    let Some(position) = followed else {
+        return;
+    };
+    for mut transform in &mut surfaces {
+        if transform.translation.x != position.x || transform.translation.z != position.z {
+            transform.translation.x = position.x;
+            transform.translation.z = position.z;
+        }
+    }
+}
+
+/// The largest vertical displacement of the sea drawn, m: 2.5 H_s (10 standard deviations of
+/// the height, exceeded with probability below 10⁻²⁰ at any point).
+pub fn displacement_bound(settings: &OceanSettings) -> f32 {
+    2.5 * settings.significant_wave_height() as f32
+}
+
+/// Gives every surface an axis-aligned box (local to its transform) around its mesh displaced
+/// by the sea and bent by the planet's curvature (valid for radii ≥ the mesh's reach).
+pub fn update_ocean_surface_bounds(
+    mut commands: Commands,
+    settings: Res<OceanSettings>,
+    mut vertical: Local<Option<f32>>,
+    surfaces: Query<(Entity, &OceanSurface, Option<&Aabb>)>,
+    changed: Query<(), Changed<OceanSurface>>,
+) {
+    // H_s sums the discrete spectrum: recomputed only when the settings change.
+    if settings.is_changed() || vertical.is_none() {
+        *vertical = Some(displacement_bound(&settings));
+    } else if changed.is_empty() {
+        return;
+    }
+    let vertical = vertical.unwrap_or_default();
+    let horizontal = vertical * settings.choppiness.max(0.0);
+    for (entity, surface, aabb) in &surfaces {
+        let layout = surface.layout();
+        // The vertices stay within half the coarsest cell of the camera's snapped position.
+        let reach = layout.extent() + layout.spacing(layout.levels - 1) + horizontal;
+        let drop = layout.extent();
+        let bounds = Aabb::from_min_max(
+            Vec3::new(-reach, -drop - vertical, -reach),
+            Vec3::new(reach, vertical, reach),
+        );
+        if aabb != Some(&bounds) {
+            commands.entity(entity).insert(bounds);
+        }
+    }
+}
