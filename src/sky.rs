@@ -51,12 +51,13 @@ pub enum OceanSky {
 }
 
 /// Largest side of the cubemap faces made from equirectangular images, texels. Faces get the
-/// image's resolution (a quarter of its width, rounded up to a power of two), at least 16.
+/// image's resolution (a quarter of its width, rounded up to a power of two), at least
+/// [`MIN_SKY_CUBEMAP_FACE_SIZE`].
 pub const MAX_SKY_CUBEMAP_FACE_SIZE: u32 = 1024;
 
 /// Face size of the cubemap made from an equirectangular image `width` texels wide: the
 /// image's resolution at the horizon (four faces span its width), a power of two in
-/// [16, [`MAX_SKY_CUBEMAP_FACE_SIZE`]].
+/// [[`MIN_SKY_CUBEMAP_FACE_SIZE`], [`MAX_SKY_CUBEMAP_FACE_SIZE`]].
 pub fn sky_cubemap_face_size(width: u32) -> u32 {
     (width / 4)
         .next_power_of_two()

@@ -82,7 +82,9 @@ impl Plugin for OceanMaterialPlugin {
             .register_type::<OceanDebugView>()
             .add_systems(
                 PostUpdate,
-                sync_ocean_materials.after(crate::sim::OceanSystems::Simulate),
+                (validate_ocean_materials, sync_ocean_materials)
+                    .chain()
+                    .after(crate::sim::OceanSystems::Simulate),
             );
     }
 }
@@ -356,6 +358,184 @@ fn bounded_color(color: LinearRgba, hi: f32, default: LinearRgba) -> Vec3 {
     )
 }
 
+impl OceanMaterial {
+    /// Clamps every shading parameter into its documented range (NaN and infinities give the
+    /// default) and returns one message per field that changed. The uniform clamps the same
+    /// way, so an unvalidated material never puts NaN on screen either.
+    pub fn validate(&mut self) -> Vec<String> {
+        let d = OceanMaterial::default();
+        let mut warnings = Vec::new();
+        let mut scalar = |name: &str, v: &mut f32, lo: f32, hi: f32, default: f32| {
+            let fixed = bounded(*v, lo, hi, default);
+            if fixed.to_bits() != v.to_bits() {
+                warnings.push(format!(
+                    "OceanMaterial::{name} = {v} is outside [{lo}, {hi}]; using {fixed}"
+                ));
+                *v = fixed;
+            }
+        };
+        scalar("water_ior", &mut self.water_ior, 1.0, 3.0, d.water_ior);
+        scalar("air_ior", &mut self.air_ior, 1.0, 3.0, d.air_ior);
+        scalar(
+            "roughness",
+            &mut self.roughness,
+            brdf::MIN_ROUGHNESS,
+            1.0,
+            d.roughness,
+        );
+        scalar(
+            "roughness_filter",
+            &mut self.roughness_filter,
+            0.0,
+            4.0,
+            1.0,
+        );
+        scalar("shininess", &mut self.shininess, 1.0, 1.0e5, d.shininess);
+        scalar(
+            "crest_scatter",
+            &mut self.crest_scatter,
+            0.0,
+            100.0,
+            d.crest_scatter,
+        );
+        scalar(
+            "view_scatter",
+            &mut self.view_scatter,
+            0.0,
+            100.0,
+            d.view_scatter,
+        );
+        scalar(
+            "lambert_scatter",
+            &mut self.lambert_scatter,
+            0.0,
+            100.0,
+            d.lambert_scatter,
+        );
+        scalar(
+            "bubble_scatter",
+            &mut self.bubble_scatter,
+            0.0,
+            100.0,
+            d.bubble_scatter,
+        );
+        scalar(
+            "bubble_density",
+            &mut self.bubble_density,
+            0.0,
+            1.0,
+            d.bubble_density,
+        );
+        scalar(
+            "ambient_scatter",
+            &mut self.ambient_scatter,
+            0.0,
+            10.0,
+            d.ambient_scatter,
+        );
+        let foam_min = brdf::MIN_ROUGHNESS;
+        scalar(
+            "foam_roughness",
+            &mut self.foam_roughness,
+            foam_min,
+            1.0,
+            d.foam_roughness,
+        );
+        scalar(
+            "foam_strength",
+            &mut self.foam_strength,
+            0.0,
+            10.0,
+            d.foam_strength,
+        );
+        scalar(
+            "environment_intensity",
+            &mut self.environment_intensity,
+            0.0,
+            100.0,
+            1.0,
+        );
+        scalar(
+            "displacement_lod_bias",
+            &mut self.displacement_lod_bias,
+            -4.0,
+            4.0,
+            0.0,
+        );
+        if self.planet_radius != 0.0 {
+            scalar(
+                "planet_radius",
+                &mut self.planet_radius,
+                1.0e6,
+                1.0e8,
+                d.planet_radius,
+            );
+        }
+        let mut color = |name: &str, c: &mut LinearRgba, hi: f32, default: LinearRgba| {
+            let fixed = bounded_color(*c, hi, default);
+            if fixed != c.to_vec3() {
+                warnings.push(format!(
+                    "OceanMaterial::{name} = {c:?} has channels outside [0, {hi}]; using {fixed}"
+                ));
+                *c = LinearRgba::from_vec3(fixed);
+            }
+        };
+        color(
+            "scatter_color",
+            &mut self.scatter_color,
+            1.0,
+            d.scatter_color,
+        );
+        color("bubble_color", &mut self.bubble_color, 1.0, d.bubble_color);
+        color("foam_color", &mut self.foam_color, 1.0, d.foam_color);
+        color(
+            "fallback_sky_zenith",
+            &mut self.fallback_sky_zenith,
+            1e9,
+            d.fallback_sky_zenith,
+        );
+        let horizon = d.fallback_sky_horizon;
+        color(
+            "fallback_sky_horizon",
+            &mut self.fallback_sky_horizon,
+            1e9,
+            horizon,
+        );
+        warnings
+    }
+}
+
+/// Validates [`OceanMaterial`]s when they are added or changed: out-of-range fields are clamped
+/// in the asset with one warning per field.
+pub fn validate_ocean_materials(
+    mut events: MessageReader<AssetEvent<OceanMaterial>>,
+    mut materials: ResMut<Assets<OceanMaterial>>,
+) {
+    let ids: Vec<_> = events
+        .read()
+        .filter_map(|e| match e {
+            AssetEvent::Added { id } | AssetEvent::Modified { id } => Some(*id),
+            _ => None,
+        })
+        .collect();
+    for id in ids {
+        let Some(material) = materials.get(id) else {
+            continue;
+        };
+        let mut fixed = material.clone();
+        let warnings = fixed.validate();
+        if warnings.is_empty() {
+            continue;
+        }
+        for warning in warnings {
+            warn!("bevy_ocean: {warning}");
+        }
+        if let Some(mut material) = materials.get_mut(id) {
+            *material = fixed;
+        }
+    }
+}
+
 impl AsBindGroupShaderType<GpuOceanMaterial> for OceanMaterial {
     fn as_bind_group_shader_type(&self, _images: &RenderAssets<GpuImage>) -> GpuOceanMaterial {
         let d = OceanMaterial::default();
@@ -509,5 +689,77 @@ pub fn sync_ocean_materials(
             material.foam = images.foam.clone();
             material.simulation = simulation.clone();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_are_clamped_once() {
+        let mut material = OceanMaterial::default();
+        assert!(material.validate().is_empty());
+        material.roughness = f32::NAN;
+        material.water_ior = 0.2;
+        material.foam_color = LinearRgba::rgb(2.0, -1.0, 0.5);
+        material.planet_radius = 10.0;
+        let warnings = material.validate();
+        assert_eq!(warnings.len(), 4, "{warnings:?}");
+        for field in ["roughness", "water_ior", "foam_color", "planet_radius"] {
+            assert!(
+                warnings.iter().any(|w| w.contains(field)),
+                "{field}: {warnings:?}"
+            );
+        }
+        assert_eq!(material.roughness, OceanMaterial::default().roughness);
+        assert_eq!(material.water_ior, 1.0);
+        assert!(
+            material.validate().is_empty(),
+            "a second pass changes nothing"
+        );
+        // 0 keeps the flat sea.
+        material.planet_radius = 0.0;
+        assert!(material.validate().is_empty());
+    }
+
+    #[test]
+    fn the_uniform_is_finite_for_any_input() {
+        let mut material = OceanMaterial {
+            roughness: f32::INFINITY,
+            shininess: f32::NAN,
+            scatter_color: LinearRgba::rgb(f32::NAN, 1e30, -3.0),
+            ..default()
+        };
+        material.simulation.slope_variance[3][1] = f32::NAN;
+        let images = RenderAssets::<GpuImage>::default();
+        let gpu: GpuOceanMaterial = material.as_bind_group_shader_type(&images);
+        let values = [gpu.roughness, gpu.shininess, gpu.normal_reflectance]
+            .into_iter()
+            .chain(gpu.scatter.to_array())
+            .chain(gpu.slope_variance.iter().flat_map(|v| v.to_array()));
+        for v in values {
+            assert!(v.is_finite(), "{gpu:?}");
+        }
+        assert!((gpu.normal_reflectance - 0.0204).abs() < 1e-3);
+    }
+
+    #[test]
+    fn filtered_slope_variance_grows_with_the_mip_level() {
+        let mut settings = OceanSettings::default();
+        settings.validate();
+        let sim = OceanMaterialSimulation::from_settings(&settings);
+        assert_eq!(sim.cascades, 3);
+        for i in 0..3 {
+            // Mip 0 keeps every simulated wave; each level filters out more; the last entry is
+            // the cascade's whole slope variance.
+            assert_eq!(sim.slope_variance[0][i], 0.0);
+            for m in 1..SLOPE_VARIANCE_LEVELS {
+                assert!(sim.slope_variance[m][i] >= sim.slope_variance[m - 1][i]);
+            }
+            assert!(sim.slope_variance[SLOPE_VARIANCE_LEVELS - 1][i] > 0.0);
+        }
+        // Waves shorter than the finest cascade hold slope variance too (the spectrum's tail).
+        assert!(sim.unresolved_slope_variance > 0.0 && sim.unresolved_slope_variance < 0.1);
     }
 }

@@ -438,7 +438,7 @@ fn generated_sky() -> Image {
 }
 
 #[test]
-fn sky_images_and_the_atmosphere_are_reflected() {
+fn sky_images_are_reflected() {
     let base = Scene::default();
     let fallback = render(base.clone()).hdr();
     // One app at a time (the harness serialises them).
@@ -463,12 +463,46 @@ fn sky_images_and_the_atmosphere_are_reflected() {
         with_image.height / 2 + 4..with_image.height,
     );
     assert!(water > 1e-3);
+}
 
+#[test]
+fn the_atmosphere_is_drawn_and_reflected() {
+    // Bevy's atmosphere crashes lavapipe (Mesa 22.3: SIGSEGV in its queue thread, also with no
+    // ocean in the scene and in a window), so the scene runs in a child process of this test
+    // binary. On a hardware adapter it must pass; on a software one only that crash (a signal,
+    // not a failed assertion) is tolerated, and said.
+    let _lock = crate::harness::gpu_lock();
+    let status = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "render::atmosphere_scene",
+            "--ignored",
+            "--test-threads=1",
+        ])
+        .status()
+        .expect("cannot start the test binary");
+    if status.success() {
+        return;
+    }
+    let crashed = std::os::unix::process::ExitStatusExt::signal(&status).is_some();
+    if crashed && crate::harness::chosen_adapter().is_software() {
+        eprintln!(
+            "the atmosphere scene crashed the software Vulkan driver ({status}); a known \
+             lavapipe crash with Bevy's atmosphere, checked on hardware GPUs only"
+        );
+        return;
+    }
+    panic!("the atmosphere scene failed: {status}");
+}
+
+#[test]
+#[ignore = "run in its own process by the_atmosphere_is_drawn_and_reflected"]
+fn atmosphere_scene() {
     let atmosphere = render(Scene {
         sky: Sky::Atmosphere,
         sun_illuminance: lux::RAW_SUNLIGHT,
         exposure: Exposure { ev100: 13.0 },
-        ..base
+        ..default()
     });
     let data = atmosphere.hdr();
     assert!(data.all_finite(), "non-finite pixels with the atmosphere");
