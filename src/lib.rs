@@ -60,6 +60,7 @@ use bevy::prelude::*;
 pub mod prelude {
     pub use crate::OceanPlugin;
     pub use crate::material::{OceanDebugView, OceanMaterial, OceanSpecularModel};
+    pub use crate::query::{OceanWaterSample, OceanWaves};
     pub use crate::settings::{
         OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFoamSettings, OceanSettings,
     };
@@ -79,6 +80,7 @@ impl Plugin for OceanPlugin {
             material::OceanMaterialPlugin,
             surface::OceanSurfacePlugin,
             sky::OceanSkyPlugin,
+            query::OceanWavesPlugin,
         ));
     }
 }

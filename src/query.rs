@@ -14,11 +14,15 @@
 //! most [`MAX_ITERATIONS`] steps, stopping when the residual is below [`TOLERANCE`] m (reported
 //! in every sample).
 
-use bevy::math::{DVec2, DVec3};
+use bevy::{
+    math::{DVec2, DVec3},
+    prelude::*,
+};
 
 use crate::{
     reference::{Field, ReferenceCascade, ReferenceFields},
     settings::OceanSettings,
+    sim::{OceanClock, OceanSystems},
 };
 
 /// Most Newton steps of the displacement inversion.
@@ -203,6 +207,90 @@ impl OceanWaveQuery {
     }
 }
 
+/// The wave queries of the app's current [`OceanSettings`] and [`OceanClock`], for gameplay
+/// systems: take `ResMut<OceanWaves>` and [`sample`](Self::sample) the water under any point
+/// now, or at any other time with [`sample_at`](Self::sample_at). Kept up to date by
+/// [`OceanWavesPlugin`] (part of [`crate::OceanPlugin`]) in `PostUpdate`, after the clock
+/// advances; costs nothing until sampled, and the initial spectrum is rebuilt only on the first
+/// sample after the settings change.
+#[derive(Resource)]
+pub struct OceanWaves {
+    settings: OceanSettings,
+    query: Option<OceanWaveQuery>,
+    time: f64,
+}
+
+impl OceanWaves {
+    /// Queries for `settings` (validated by the caller) at simulated time `time` (s).
+    pub fn new(settings: &OceanSettings, time: f64) -> Self {
+        Self {
+            settings: settings.clone(),
+            query: None,
+            time,
+        }
+    }
+
+    /// The simulated time [`sample`](Self::sample) answers for, s (the ocean clock's at the last
+    /// update).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn query(&mut self) -> &mut OceanWaveQuery {
+        let settings = &self.settings;
+        self.query
+            .get_or_insert_with(|| OceanWaveQuery::new(settings))
+    }
+
+    /// The water above `point` (world x, z in m) now.
+    pub fn sample(&mut self, point: DVec2) -> OceanWaterSample {
+        let time = self.time;
+        self.query().sample(point, time)
+    }
+
+    /// The water above `point` (world x, z in m) at `time` (s), past or future.
+    pub fn sample_at(&mut self, point: DVec2, time: f64) -> OceanWaterSample {
+        self.query().sample(point, time)
+    }
+
+    /// The water above each of `points` now.
+    pub fn sample_many(&mut self, points: &[DVec2]) -> Vec<OceanWaterSample> {
+        let time = self.time;
+        self.query().sample_many(points, time)
+    }
+}
+
+/// Keeps [`OceanWaves`] on the current settings and clock. Added by [`crate::OceanPlugin`].
+pub struct OceanWavesPlugin;
+
+impl Plugin for OceanWavesPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(PostUpdate, update_ocean_waves.after(OceanSystems::Simulate));
+    }
+}
+
+/// Creates [`OceanWaves`], drops its spectrum when the settings change, and sets its time to the
+/// clock's.
+pub fn update_ocean_waves(
+    mut commands: Commands,
+    settings: Res<OceanSettings>,
+    clock: Res<OceanClock>,
+    waves: Option<ResMut<OceanWaves>>,
+) {
+    match waves {
+        None => commands.insert_resource(OceanWaves::new(&settings, clock.seconds)),
+        Some(mut waves) => {
+            if settings.is_changed() && waves.settings != *settings {
+                waves.settings = settings.clone();
+                waves.query = None;
+            }
+            if waves.time != clock.seconds {
+                waves.time = clock.seconds;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -325,6 +413,37 @@ mod tests {
             "{} vs {}",
             a.height,
             c.height
+        );
+    }
+
+    #[test]
+    fn ocean_waves_follow_the_settings_and_the_clock() {
+        let mut app = App::new();
+        app.init_resource::<OceanClock>()
+            .insert_resource(settings())
+            .add_plugins(OceanWavesPlugin);
+        app.world_mut().resource_mut::<OceanClock>().seconds = 3.5;
+        app.update();
+        let point = DVec2::new(4.0, -7.0);
+        let expected = OceanWaveQuery::new(&settings()).sample(point, 3.5);
+        let mut waves = app.world_mut().resource_mut::<OceanWaves>();
+        assert_eq!(waves.time(), 3.5);
+        assert_eq!(waves.sample(point).height, expected.height);
+        assert_eq!(waves.sample_many(&[point])[0].height, expected.height);
+
+        // New settings: the next sample uses them.
+        let mut windier = settings();
+        windier.wind_speed = 20.0;
+        windier.validate();
+        app.insert_resource(windier.clone());
+        app.world_mut().resource_mut::<OceanClock>().seconds = 9.0;
+        app.update();
+        let expected = OceanWaveQuery::new(&windier).sample(point, 9.0);
+        let mut waves = app.world_mut().resource_mut::<OceanWaves>();
+        assert_eq!(waves.sample(point).height, expected.height);
+        assert_eq!(
+            waves.sample_at(point, 3.5).height,
+            OceanWaveQuery::new(&windier).sample(point, 3.5).height
         );
     }
 }
