@@ -265,29 +265,39 @@ pub struct OceanWavesPlugin;
 
 impl Plugin for OceanWavesPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(PostUpdate, update_ocean_waves.after(OceanSystems::Simulate));
+        app.init_resource::<OceanWaves>()
+            .add_systems(PostUpdate, update_ocean_waves.after(OceanSystems::Simulate));
     }
 }
 
-/// Creates [`OceanWaves`], drops its spectrum when the settings change, and sets its time to the
+impl FromWorld for OceanWaves {
+    /// From the world's settings (validated) and clock, or their defaults.
+    fn from_world(world: &mut World) -> Self {
+        let mut settings = world
+            .get_resource::<OceanSettings>()
+            .cloned()
+            .unwrap_or_default();
+        settings.validate();
+        let time = world
+            .get_resource::<OceanClock>()
+            .map_or(0.0, |c| c.seconds);
+        Self::new(&settings, time)
+    }
+}
+
+/// Drops the spectrum of [`OceanWaves`] when the settings change, and sets its time to the
 /// clock's.
 pub fn update_ocean_waves(
-    mut commands: Commands,
     settings: Res<OceanSettings>,
     clock: Res<OceanClock>,
-    waves: Option<ResMut<OceanWaves>>,
+    mut waves: ResMut<OceanWaves>,
 ) {
-    match waves {
-        None => commands.insert_resource(OceanWaves::new(&settings, clock.seconds)),
-        Some(mut waves) => {
-            if settings.is_changed() && waves.settings != *settings {
-                waves.settings = settings.clone();
-                waves.query = None;
-            }
-            if waves.time != clock.seconds {
-                waves.time = clock.seconds;
-            }
-        }
+    if settings.is_changed() && waves.settings != *settings {
+        waves.settings = settings.clone();
+        waves.query = None;
+    }
+    if waves.time != clock.seconds {
+        waves.time = clock.seconds;
     }
 }
 
