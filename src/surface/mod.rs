@@ -29,7 +29,7 @@ use clipmap::{ClipmapLayout, build_clipmap};
 /// and a [`MeshMaterial3d<OceanMaterial>`]; a default material is added if none is given).
 ///
 /// The default reaches 1 000 km from the camera (beyond the horizon from 10 km up) with
-/// 57 600 vertices, 25 cm apart at the camera.
+/// 57 537 vertices, 25 cm apart at the camera.
 #[derive(Component, Clone, Debug, PartialEq, Reflect)]
 #[reflect(Component, Default)]
 #[require(Transform, Visibility)]
