@@ -538,66 +538,44 @@ pub fn validate_ocean_materials(
 
 impl AsBindGroupShaderType<GpuOceanMaterial> for OceanMaterial {
     fn as_bind_group_shader_type(&self, _images: &RenderAssets<GpuImage>) -> GpuOceanMaterial {
-        let d = OceanMaterial::default();
-        let sim = &self.simulation;
+        // The ranges live in `validate` alone; a material changed after validation is clamped
+        // here the same way (silently: `validate_ocean_materials` warns).
+        let mut m = self.clone();
+        m.validate();
+        let sim = &m.simulation;
         let mut slope_variance = [Vec4::ZERO; SLOPE_VARIANCE_LEVELS];
         for (out, level) in slope_variance.iter_mut().zip(sim.slope_variance) {
+            // NaN.max(0) is 0.
             *out = Vec4::from_array(level).max(Vec4::ZERO);
         }
-        let planet_radius = if self.planet_radius == 0.0 {
-            0.0
-        } else {
-            bounded(self.planet_radius, 1.0e6, 1.0e8, d.planet_radius)
-        };
-        let (water, air) = (
-            bounded(self.water_ior, 1.0, 3.0, d.water_ior),
-            bounded(self.air_ior, 1.0, 3.0, d.air_ior),
-        );
         GpuOceanMaterial {
             tile_lengths: Vec4::from_array(sim.tile_lengths),
             slope_variance,
-            scatter: bounded_color(self.scatter_color, 1.0, d.scatter_color).extend(bounded(
-                self.crest_scatter,
-                0.0,
-                100.0,
-                d.crest_scatter,
-            )),
-            bubbles: bounded_color(self.bubble_color, 1.0, d.bubble_color).extend(bounded(
-                self.bubble_density,
-                0.0,
-                1.0,
-                d.bubble_density,
-            )),
-            foam: bounded_color(self.foam_color, 1.0, d.foam_color).extend(bounded(
-                self.foam_roughness,
-                brdf::MIN_ROUGHNESS,
-                1.0,
-                d.foam_roughness,
-            )),
-            sky_zenith: bounded_color(self.fallback_sky_zenith, 1e9, d.fallback_sky_zenith)
-                .extend(0.0),
-            sky_horizon: bounded_color(self.fallback_sky_horizon, 1e9, d.fallback_sky_horizon)
-                .extend(0.0),
+            scatter: m.scatter_color.to_vec3().extend(m.crest_scatter),
+            bubbles: m.bubble_color.to_vec3().extend(m.bubble_density),
+            foam: m.foam_color.to_vec3().extend(m.foam_roughness),
+            sky_zenith: m.fallback_sky_zenith.to_vec3().extend(0.0),
+            sky_horizon: m.fallback_sky_horizon.to_vec3().extend(0.0),
             cascade_count: sim.cascades.min(MAX_CASCADES as u32),
             fft_size: sim.fft_size.max(1) as f32,
             unresolved_slope_variance: sim.unresolved_slope_variance.max(0.0),
-            roughness_filter: bounded(self.roughness_filter, 0.0, 4.0, 1.0),
-            roughness: bounded(self.roughness, brdf::MIN_ROUGHNESS, 1.0, d.roughness),
-            normal_reflectance: brdf::fresnel_f0(air, water),
-            specular_model: match self.specular_model {
+            roughness_filter: m.roughness_filter,
+            roughness: m.roughness,
+            normal_reflectance: brdf::fresnel_f0(m.air_ior, m.water_ior),
+            specular_model: match m.specular_model {
                 OceanSpecularModel::Ggx => 0,
                 OceanSpecularModel::BlinnPhong => 1,
             },
-            shininess: bounded(self.shininess, 1.0, 1.0e5, d.shininess),
-            view_scatter: bounded(self.view_scatter, 0.0, 100.0, d.view_scatter),
-            lambert_scatter: bounded(self.lambert_scatter, 0.0, 100.0, d.lambert_scatter),
-            bubble_scatter: bounded(self.bubble_scatter, 0.0, 100.0, d.bubble_scatter),
-            ambient_scatter: bounded(self.ambient_scatter, 0.0, 10.0, d.ambient_scatter),
-            foam_strength: bounded(self.foam_strength, 0.0, 10.0, d.foam_strength),
-            environment_intensity: bounded(self.environment_intensity, 0.0, 100.0, 1.0),
-            planet_radius,
-            displacement_lod_bias: bounded(self.displacement_lod_bias, -4.0, 4.0, 0.0),
-            debug_view: self.debug_view as u32,
+            shininess: m.shininess,
+            view_scatter: m.view_scatter,
+            lambert_scatter: m.lambert_scatter,
+            bubble_scatter: m.bubble_scatter,
+            ambient_scatter: m.ambient_scatter,
+            foam_strength: m.foam_strength,
+            environment_intensity: m.environment_intensity,
+            planet_radius: m.planet_radius,
+            displacement_lod_bias: m.displacement_lod_bias,
+            debug_view: m.debug_view as u32,
         }
     }
 }
