@@ -13,16 +13,12 @@
 //! Frames start at t = 0. The ocean repeats exactly after the loop period T (`loop_period`,
 //! default 1000 s): choose `frames × dt = T` for maps that loop seamlessly.
 
-use std::{path::PathBuf, process::ExitCode, time::Duration};
+#[path = "support/headless.rs"]
+mod headless;
 
-use bevy::{
-    app::PluginsState,
-    prelude::*,
-    render::{RenderApp, RenderPlugin, pipelined_rendering::PipelinedRenderingPlugin},
-    time::TimeUpdateStrategy,
-    window::ExitCondition,
-    winit::WinitPlugin,
-};
+use std::{path::PathBuf, process::ExitCode};
+
+use bevy::{prelude::*, render::RenderApp};
 use bevy_ocean::{
     prelude::*,
     readback::{OceanTextureData, read_texture},
@@ -288,30 +284,8 @@ fn write_exr(
 /// A Bevy app with the render plugin and no window, stepped by hand with a fixed time step.
 fn headless_app(settings: OceanSettings, dt: f64) -> App {
     let mut app = App::new();
-    app.add_plugins(
-        DefaultPlugins
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: ExitCondition::DontExit,
-                close_when_requested: false,
-                ..default()
-            })
-            .set(RenderPlugin {
-                synchronous_pipeline_compilation: true,
-                ..default()
-            })
-            .disable::<WinitPlugin>()
-            .disable::<PipelinedRenderingPlugin>(),
-    )
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-        dt,
-    )))
-    .insert_resource(settings)
-    .add_plugins(OceanPlugin);
-    while app.plugins_state() == PluginsState::Adding {
-        bevy::tasks::tick_global_task_pools_on_main_thread();
-    }
-    app.finish();
-    app.cleanup();
+    headless::add_headless_plugins(&mut app, dt);
+    app.insert_resource(settings).add_plugins(OceanPlugin);
+    headless::finish(&mut app);
     app
 }

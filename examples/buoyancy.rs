@@ -11,21 +11,19 @@
 //! `cargo run --release --example buoyancy -- --frames 300 --screenshot buoys.png` renders 300
 //! frames headless and writes the last one.
 
+#[path = "support/headless.rs"]
+mod headless;
+
 use bevy::{
-    app::PluginsState,
     asset::RenderAssetUsages,
     camera::{Exposure, RenderTarget},
     light::light_consts::lux,
     math::DVec2,
     prelude::*,
     render::{
-        RenderApp, RenderPlugin,
-        pipelined_rendering::PipelinedRenderingPlugin,
+        RenderApp,
         render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages},
     },
-    time::TimeUpdateStrategy,
-    window::ExitCondition,
-    winit::WinitPlugin,
 };
 use bevy_ocean::{prelude::*, readback::read_texture};
 
@@ -104,25 +102,8 @@ fn main() {
     let mut app = App::new();
     let headless = options.screenshot.is_some();
     if headless {
-        app.add_plugins(
-            DefaultPlugins
-                .set(WindowPlugin {
-                    primary_window: None,
-                    exit_condition: ExitCondition::DontExit,
-                    close_when_requested: false,
-                    ..default()
-                })
-                .set(RenderPlugin {
-                    synchronous_pipeline_compilation: true,
-                    ..default()
-                })
-                .disable::<WinitPlugin>()
-                .disable::<PipelinedRenderingPlugin>(),
-        )
         // A steady 60 frames per simulated second, whatever the machine.
-        .insert_resource(TimeUpdateStrategy::ManualDuration(
-            std::time::Duration::from_secs_f64(1.0 / 60.0),
-        ));
+        headless::add_headless_plugins(&mut app, 1.0 / 60.0);
         let mut image = Image::new_uninit(
             Extent3d {
                 width: 1280,
@@ -159,11 +140,7 @@ fn main() {
 
 /// Runs `frames` frames and writes the last one as a PNG.
 fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
-    while app.plugins_state() == PluginsState::Adding {
-        bevy::tasks::tick_global_task_pools_on_main_thread();
-    }
-    app.finish();
-    app.cleanup();
+    headless::finish(app);
     for _ in 0..options.frames.unwrap_or(120) {
         app.update();
     }
