@@ -225,6 +225,41 @@ pub fn equirectangular_uv(d: Vec3) -> Vec2 {
     )
 }
 
+/// An equirectangular sky image (Rgba32Float, linear) of `width × height` texels whose texel
+/// centres hold `radiance(direction)`, in this module's convention (the inverse of
+/// [`equirectangular_uv`]): for procedural skies and tests.
+pub fn equirectangular_image(width: u32, height: u32, radiance: impl Fn(Vec3) -> Vec3) -> Image {
+    let mut data = Vec::with_capacity((width * height * 16) as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let u = (x as f32 + 0.5) / width as f32;
+            let v = (y as f32 + 0.5) / height as f32;
+            let longitude = (u - 0.5) * std::f32::consts::TAU;
+            let polar = v * std::f32::consts::PI;
+            let d = Vec3::new(
+                polar.sin() * longitude.sin(),
+                polar.cos(),
+                -polar.sin() * longitude.cos(),
+            );
+            let c = radiance(d);
+            for value in [c.x, c.y, c.z, 1.0] {
+                data.extend(value.to_le_bytes());
+            }
+        }
+    }
+    Image::new(
+        Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        data,
+        TextureFormat::Rgba32Float,
+        RenderAssetUsages::MAIN_WORLD | RenderAssetUsages::RENDER_WORLD,
+    )
+}
+
 /// Resamples an equirectangular image (Rgba32Float, Rgba16Float or 8-bit RGBA) into a cubemap
 /// of six `face_size`² faces (Rgba16Float, bilinear, wrapping in longitude). NaN and infinite
 /// texels become 0; negative values are clamped to 0.
@@ -350,34 +385,6 @@ mod tests {
     use super::*;
     use crate::readback::f16_to_f32;
 
-    fn equirect(w: u32, h: u32, f: impl Fn(Vec3) -> Vec3) -> Image {
-        let mut data = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                let u = (x as f32 + 0.5) / w as f32;
-                let v = (y as f32 + 0.5) / h as f32;
-                let lon = (u - 0.5) * std::f32::consts::TAU;
-                let lat = v * std::f32::consts::PI;
-                let d = Vec3::new(lat.sin() * lon.sin(), lat.cos(), -lat.sin() * lon.cos());
-                let c = f(d);
-                for value in [c.x, c.y, c.z, 1.0] {
-                    data.extend(value.to_le_bytes());
-                }
-            }
-        }
-        Image::new(
-            Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            TextureDimension::D2,
-            data,
-            TextureFormat::Rgba32Float,
-            RenderAssetUsages::MAIN_WORLD,
-        )
-    }
-
     fn cube_texel(image: &Image, face: usize, x: u32, y: u32) -> Vec3 {
         let size = image.width();
         let data = image.data.as_ref().unwrap();
@@ -405,7 +412,7 @@ mod tests {
     fn cubemap_faces_see_the_image_where_bevy_samples_them() {
         // The image encodes the direction it shows as colour: every cubemap texel must hold
         // (close to) the colour of the direction Bevy samples it for.
-        let image = equirect(256, 128, |d| d * 0.5 + Vec3::splat(0.5));
+        let image = equirectangular_image(256, 128, |d| d * 0.5 + Vec3::splat(0.5));
         let cube = equirectangular_to_cubemap(&image, 32).unwrap();
         assert_eq!(cube.texture_descriptor.size.depth_or_array_layers, 6);
         let mut worst = 0.0f32;
@@ -430,12 +437,12 @@ mod tests {
 
     #[test]
     fn bad_texels_and_images_are_handled() {
-        let image = equirect(8, 4, |_| Vec3::new(f32::NAN, f32::INFINITY, -5.0));
+        let image = equirectangular_image(8, 4, |_| Vec3::new(f32::NAN, f32::INFINITY, -5.0));
         let cube = equirectangular_to_cubemap(&image, 4).unwrap();
         for face in 0..6 {
             assert_eq!(cube_texel(&cube, face, 1, 1), Vec3::ZERO);
         }
-        let tiny = equirect(1, 1, |_| Vec3::ONE);
+        let tiny = equirectangular_image(1, 1, |_| Vec3::ONE);
         assert!(equirectangular_to_cubemap(&tiny, 4).is_err());
         assert!(load_sky_image(std::path::Path::new("sky.png")).is_err());
         assert!(load_sky_image(std::path::Path::new("/nonexistent/sky.exr")).is_err());

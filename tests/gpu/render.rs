@@ -404,37 +404,18 @@ fn blinn_phong_and_debug_views_render() {
 
 /// A small equirectangular sky: blue zenith, bright hazy horizon, a sun blob.
 fn generated_sky() -> Image {
-    let (w, h) = (64u32, 32u32);
-    let mut data = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let lat = (y as f32 + 0.5) / h as f32 * std::f32::consts::PI;
-            let lon = ((x as f32 + 0.5) / w as f32 - 0.5) * std::f32::consts::TAU;
-            let up = lat.cos();
-            let sky =
-                Vec3::new(0.3, 0.5, 1.0).lerp(Vec3::new(1.0, 0.95, 0.9), (1.0 - up.abs()).powi(4));
-            let sun = if (lon - 1.0).abs() < 0.15 && (up - 0.3).abs() < 0.1 {
-                50.0
-            } else {
-                0.0
-            };
-            let c = if up < 0.0 { sky * 0.1 } else { sky } + Vec3::splat(sun);
-            for v in [c.x, c.y, c.z, 1.0] {
-                data.extend(v.to_le_bytes());
-            }
-        }
-    }
-    Image::new(
-        Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-        TextureDimension::D2,
-        data,
-        TextureFormat::Rgba32Float,
-        RenderAssetUsages::MAIN_WORLD | RenderAssetUsages::RENDER_WORLD,
-    )
+    bevy_ocean::sky::equirectangular_image(64, 32, |d| {
+        let up = d.y;
+        let longitude = d.x.atan2(-d.z);
+        let sky =
+            Vec3::new(0.3, 0.5, 1.0).lerp(Vec3::new(1.0, 0.95, 0.9), (1.0 - up.abs()).powi(4));
+        let sun = if (longitude - 1.0).abs() < 0.15 && (up - 0.3).abs() < 0.1 {
+            50.0
+        } else {
+            0.0
+        };
+        (if up < 0.0 { sky * 0.1 } else { sky }) + Vec3::splat(sun)
+    })
 }
 
 #[test]
