@@ -230,17 +230,21 @@ impl std::fmt::Display for OceanSettingsWarning {
     }
 }
 
-struct Checker(Vec<OceanSettingsWarning>);
+/// Collects one warning per clamped field: the validation of the settings, the material and the
+/// surface.
+#[derive(Default)]
+pub(crate) struct Checker(pub(crate) Vec<OceanSettingsWarning>);
 
 impl Checker {
-    fn warn(&mut self, field: impl Into<String>, message: String) {
+    pub(crate) fn warn(&mut self, field: impl Into<String>, message: String) {
         self.0.push(OceanSettingsWarning {
             field: field.into(),
             message,
         });
     }
 
-    fn range(&mut self, field: &str, value: &mut f32, min: f32, max: f32, default: f32) {
+    /// Clamps `value` into [min, max] (NaN: `default`), warning when it changes.
+    pub(crate) fn range(&mut self, field: &str, value: &mut f32, min: f32, max: f32, default: f32) {
         if value.is_nan() {
             self.warn(
                 field,
@@ -263,7 +267,7 @@ impl OceanSettings {
     /// Valid settings are left untouched and return no warning.
     pub fn validate(&mut self) -> Vec<OceanSettingsWarning> {
         let d = Self::default();
-        let mut c = Checker(Vec::new());
+        let mut c = Checker::default();
         c.range("gravity", &mut self.gravity, 0.1, 100.0, d.gravity);
         if let OceanDepth::Finite(depth) = &mut self.depth {
             c.range("depth", depth, 0.1, 10_000.0, 100.0);

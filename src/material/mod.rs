@@ -51,7 +51,7 @@ use bevy::{
 };
 
 use crate::{
-    settings::{MAX_CASCADES, OceanSettings},
+    settings::{Checker, MAX_CASCADES, OceanSettings},
     sim::OceanImages,
     spectrum,
 };
@@ -364,15 +364,9 @@ impl OceanMaterial {
     /// way, so an unvalidated material never puts NaN on screen either.
     pub fn validate(&mut self) -> Vec<String> {
         let d = OceanMaterial::default();
-        let mut warnings = Vec::new();
+        let mut checker = Checker::default();
         let mut scalar = |name: &str, v: &mut f32, lo: f32, hi: f32, default: f32| {
-            let fixed = bounded(*v, lo, hi, default);
-            if fixed.to_bits() != v.to_bits() {
-                warnings.push(format!(
-                    "OceanMaterial::{name} = {v} is outside [{lo}, {hi}]; using {fixed}"
-                ));
-                *v = fixed;
-            }
+            checker.range(name, v, lo, hi, default);
         };
         scalar("water_ior", &mut self.water_ior, 1.0, 3.0, d.water_ior);
         scalar("air_ior", &mut self.air_ior, 1.0, 3.0, d.air_ior);
@@ -474,9 +468,8 @@ impl OceanMaterial {
         let mut color = |name: &str, c: &mut LinearRgba, hi: f32, default: LinearRgba| {
             let fixed = bounded_color(*c, hi, default);
             if fixed != c.to_vec3() {
-                warnings.push(format!(
-                    "OceanMaterial::{name} = {c:?} has channels outside [0, {hi}]; using {fixed}"
-                ));
+                let message = format!("{c:?} has channels outside [0, {hi}]; using {fixed}");
+                checker.warn(name, message);
                 *c = LinearRgba::from_vec3(fixed);
             }
         };
@@ -501,7 +494,11 @@ impl OceanMaterial {
             1e9,
             horizon,
         );
-        warnings
+        checker
+            .0
+            .into_iter()
+            .map(|w| format!("OceanMaterial.{}: {}", w.field, w.message))
+            .collect()
     }
 }
 

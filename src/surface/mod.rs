@@ -22,7 +22,10 @@ use bevy::{
     prelude::*,
 };
 
-use crate::{material::OceanMaterial, settings::OceanSettings};
+use crate::{
+    material::OceanMaterial,
+    settings::{Checker, OceanSettings},
+};
 use clipmap::{ClipmapLayout, build_clipmap};
 
 /// The ocean surface: spawn an entity with it (and optionally a `Transform` for the sea level
@@ -57,21 +60,13 @@ impl Default for OceanSurface {
 impl OceanSurface {
     /// Clamps every field into its range, warning once per changed field.
     pub fn validate(&mut self) -> Vec<String> {
-        let mut warnings = Vec::new();
-        let mut clamp_f32 = |name: &str, value: &mut f32, lo: f32, hi: f32, default: f32| {
-            let fixed = if value.is_finite() {
-                value.clamp(lo, hi)
-            } else {
-                default
-            };
-            if fixed != *value {
-                warnings.push(format!(
-                    "OceanSurface::{name} = {value} is outside [{lo}, {hi}]; using {fixed}"
-                ));
-                *value = fixed;
-            }
-        };
-        clamp_f32("base_spacing", &mut self.base_spacing, 0.01, 100.0, 0.25);
+        let mut checker = Checker::default();
+        checker.range("base_spacing", &mut self.base_spacing, 0.01, 100.0, 0.25);
+        let mut warnings: Vec<String> = checker
+            .0
+            .into_iter()
+            .map(|w| format!("OceanSurface.{}: {}", w.field, w.message))
+            .collect();
         let cells = (self.ring_cells.clamp(4, 128) / 2) * 2;
         if cells != self.ring_cells {
             warnings.push(format!(
