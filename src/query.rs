@@ -4,25 +4,45 @@
 //! time t, the height of the water above (x, z), its normal, its velocity and the Jacobian of
 //! the choppy displacement there ([`OceanWaterSample`]).
 //!
-//! How: each cascade's eight fields are evaluated at t by the f64 CPU reference
-//! ([`crate::reference`]: the same spectrum, seed, integer frequencies and phase ticks as the GPU,
-//! so the texels agree to f32 rounding) and cached until t changes; a field at a world point is
-//! the bilinear interpolation of its periodic N×N grid, as a linear sampler of the GPU textures
-//! gives it when sampled at `world_xz / L + 0.5 / N` ([`texture_coordinate`]). Because the
-//! surface point above texel x⃗₀ is x⃗₀ + λD(x⃗₀), the water above (x, z) is found by Newton's
-//! method on x⃗₀ + λD(x⃗₀) = (x, z) with the Jacobian of the map, starting from x⃗₀ = (x, z), at
-//! most [`MAX_ITERATIONS`] steps, stopping when the residual is below [`TOLERANCE`] m (reported
-//! in every sample).
+//! How: each cascade's eight fields and three time derivatives are evaluated at t from the
+//! same initial spectrum, seed, integer frequencies and phase ticks as the GPU (built by the
+//! f64 reference, [`crate::reference`]; phases in f64, the six packed inverse FFTs in f32 like
+//! the GPU's, one task per cascade on Bevy's compute pool) and cached until t changes. A field
+//! at a world point is the bilinear interpolation of its periodic N×N grid, as a linear sampler
+//! of the GPU textures gives it when sampled at `world_xz / L + 0.5 / N`
+//! ([`texture_coordinate`]); the eleven fields of a texel are interleaved so a lookup touches
+//! four cache lines per cascade. Because the surface point above texel x⃗₀ is x⃗₀ + λD(x⃗₀), the
+//! water above (x, z) is found by Newton's method on x⃗₀ + λD(x⃗₀) = (x, z) with the Jacobian of
+//! the map, starting from x⃗₀ = (x, z), at most [`MAX_ITERATIONS`] steps, stopping when the
+//! residual is below [`TOLERANCE`] m (reported in every sample).
+//!
+//! Cost (BENCHMARKS.md): a new time costs a full evaluation of every cascade (N² log N per
+//! field); [`OceanWaves`] does it in the background for the next frame while the current one
+//! renders. Coarser query grids were measured and rejected: each cascade's band ends at its own
+//! Nyquist wavenumber, so dropping the top of a band removes real waves (at 64² instead of 256²,
+//! 0.56 m worst height error on a 1.75 m sea).
 
 use bevy::{
     math::{DVec2, DVec3},
     prelude::*,
+    tasks::{AsyncComputeTaskPool, ComputeTaskPool, Task, TaskPool, block_on},
+};
+
+use std::sync::Arc;
+
+use rustfft::{
+    Fft, FftPlanner,
+    num_complex::{Complex32, Complex64},
 };
 
 use crate::{
-    reference::{Field, ReferenceCascade, ReferenceFields},
+    reference::ReferenceCascade,
     settings::OceanSettings,
     sim::{OceanClock, OceanSystems},
+    spectrum::{
+        self,
+        phase::{phase, time_ticks},
+    },
 };
 
 /// Most Newton steps of the displacement inversion.
@@ -69,44 +89,215 @@ struct PointFields {
     velocity: DVec3,
 }
 
-/// CPU wave queries for one set of settings (see the module docs).
-pub struct OceanWaveQuery {
-    cascades: Vec<ReferenceCascade>,
-    choppiness: f64,
-    cached: Option<(f64, Vec<CascadeFields>)>,
+/// Packed complex transforms per cascade: eight fields and three time derivatives, two real
+/// fields per transform (each field's spectrum is Hermitian): (h, ∂D_x/∂z), (∂h/∂x, ∂h/∂z),
+/// (D_x, D_z), (∂D_x/∂x, ∂D_z/∂z), (∂h/∂t, ∂D_x/∂t), (∂D_z/∂t, 0).
+const GRIDS: usize = 6;
+
+/// The eleven real fields of one texel, interleaved (one cache line per texel, so a bilinear
+/// sample of every field touches four lines, not forty-four): h, ∂D_x/∂z, ∂h/∂x, ∂h/∂z, D_x,
+/// D_z, ∂D_x/∂x, ∂D_z/∂z, ∂h/∂t, ∂D_x/∂t, ∂D_z/∂t and padding.
+type Texel = [f32; 12];
+
+/// One active bin of a cascade's spectrum, with everything its evolution needs.
+#[derive(Clone, Copy, Debug)]
+struct QueryBin {
+    /// Row-major index j·n + i.
+    at: u32,
+    /// h₀(k⃗), m.
+    h0: Complex64,
+    /// conj(h₀(−k⃗)), m.
+    partner: Complex64,
+    /// Quantised frequency index (ω = index · 2π/T).
+    frequency_index: u32,
+    /// k⃗, rad/m.
+    k: DVec2,
+    /// 1/|k⃗|, m.
+    inverse_k: f64,
 }
 
-/// One cascade's fields and their time derivatives at the cached time.
-struct CascadeFields {
-    fields: ReferenceFields,
-    /// ∂h/∂t, ∂D_x/∂t, ∂D_z/∂t.
-    velocity: [Vec<f64>; 3],
+/// One cascade prepared for evaluation at any time: its non-zero bins and FFT plan, scratch
+/// grids, and the fields of the cached time, stored transposed (`texels[i·n + j]` is column i,
+/// row j: the second transform's output order, so no transpose back).
+struct QueryCascade {
+    n: usize,
+    tile_length: f64,
+    bins: Vec<QueryBin>,
+    fft: Arc<dyn Fft<f32>>,
+    grids: [Vec<Complex32>; GRIDS],
+    transposed: Vec<Complex32>,
+    scratch: Vec<Complex32>,
+    texels: Vec<Texel>,
+}
+
+impl QueryCascade {
+    fn new(reference: ReferenceCascade) -> Self {
+        let n = reference.n;
+        let mut bins = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let at = (j * n + i) as usize;
+                let partner = (((n - j) % n) * n + (n - i) % n) as usize;
+                let (h0, h0_partner) = (reference.h0[at], reference.h0[partner]);
+                if h0 == Complex64::ZERO && h0_partner == Complex64::ZERO {
+                    continue;
+                }
+                let k = spectrum::wave_vector(i, j, n, reference.band.tile_length);
+                bins.push(QueryBin {
+                    at: at as u32,
+                    h0,
+                    partner: h0_partner.conj(),
+                    frequency_index: reference.frequency_index[at],
+                    k,
+                    inverse_k: if k == DVec2::ZERO {
+                        0.0
+                    } else {
+                        k.length().recip()
+                    },
+                });
+            }
+        }
+        let fft = FftPlanner::new().plan_fft_inverse(n as usize);
+        let len = (n * n) as usize;
+        Self {
+            n: n as usize,
+            tile_length: reference.band.tile_length,
+            bins,
+            scratch: vec![Complex32::ZERO; fft.get_inplace_scratch_len()],
+            fft,
+            grids: std::array::from_fn(|_| vec![Complex32::ZERO; len]),
+            transposed: vec![Complex32::ZERO; len],
+            texels: vec![[0.0; 12]; len],
+        }
+    }
+
+    /// Evaluates the fields at `time` (s) (the reference's conventions, [`crate::reference`]):
+    /// phases in f64 exactly as the reference, transforms in f32 as on the GPU.
+    fn evaluate(&mut self, time: f64, period: f64) {
+        let ticks = time_ticks(time, period);
+        let omega0 = std::f64::consts::TAU / period;
+        for grid in &mut self.grids {
+            grid.fill(Complex32::ZERO);
+        }
+        let f32s = |c: Complex64| Complex32::new(c.re as f32, c.im as f32);
+        for bin in &self.bins {
+            let rotation = Complex64::from_polar(1.0, phase(bin.frequency_index, ticks));
+            let (forward, backward) = (bin.h0 * rotation.conj(), bin.partner * rotation);
+            let h = forward + backward;
+            let rate =
+                Complex64::new(0.0, f64::from(bin.frequency_index) * omega0) * (backward - forward);
+            let (kx, kz, r) = (bin.k.x, bin.k.y, bin.inverse_k);
+            let at = bin.at as usize;
+            self.grids[0][at] = f32s(h * Complex64::new(1.0, -kx * kz * r));
+            self.grids[1][at] = f32s(h * Complex64::new(-kz, kx));
+            self.grids[2][at] = f32s(h * Complex64::new(-kz * r, kx * r));
+            self.grids[3][at] = f32s(h * Complex64::new(-kx * kx * r, -kz * kz * r));
+            self.grids[4][at] = f32s(rate * Complex64::new(1.0 - kx * r, 0.0));
+            self.grids[5][at] = f32s(rate * Complex64::new(0.0, kz * r));
+        }
+        let n = self.n;
+        for (g, grid) in self.grids.iter_mut().enumerate() {
+            // Rows (along x), transpose, rows again (along z); the result stays transposed.
+            self.fft.process_with_scratch(grid, &mut self.scratch);
+            transpose(grid, &mut self.transposed, n);
+            self.fft
+                .process_with_scratch(&mut self.transposed, &mut self.scratch);
+            for (texel, value) in self.texels.iter_mut().zip(&self.transposed) {
+                texel[2 * g] = value.re;
+                texel[2 * g + 1] = value.im;
+            }
+        }
+    }
+
+    /// Adds this cascade's fields at world point `world` (bilinear, periodic) to `sum`.
+    fn add_fields(&self, world: DVec2, choppiness: f64, sum: &mut PointFields) {
+        let n = self.n;
+        let t = world * (n as f64 / self.tile_length);
+        let (i0, j0) = (t.x.floor(), t.y.floor());
+        let (fx, fz) = (t.x - i0, t.y - j0);
+        // N is a power of two: wrap with a mask (an f64 remainder costs more than the lookups).
+        let mask = n as i64 - 1;
+        let wrap = |v: f64| (v as i64 & mask) as usize;
+        let (i0, j0) = (wrap(i0), wrap(j0));
+        let (i1, j1) = ((i0 + 1) & mask as usize, (j0 + 1) & mask as usize);
+        let mut f = [0.0f64; 11];
+        for (at, w) in [
+            (i0 * n + j0, (1.0 - fx) * (1.0 - fz)),
+            (i1 * n + j0, fx * (1.0 - fz)),
+            (i0 * n + j1, (1.0 - fx) * fz),
+            (i1 * n + j1, fx * fz),
+        ] {
+            let texel = &self.texels[at];
+            for (sum, &value) in f.iter_mut().zip(texel) {
+                *sum += f64::from(value) * w;
+            }
+        }
+        sum.height += f[0];
+        sum.dx_dz += f[1];
+        sum.slope += DVec2::new(f[2], f[3]);
+        sum.displacement += DVec2::new(f[4], f[5]);
+        sum.dx_dx += f[6];
+        sum.dz_dz += f[7];
+        sum.velocity += DVec3::new(choppiness * f[9], f[8], choppiness * f[10]);
+    }
+}
+
+/// `to[i·n + j] = from[j·n + i]`, in cache-sized blocks.
+fn transpose(from: &[Complex32], to: &mut [Complex32], n: usize) {
+    const BLOCK: usize = 16;
+    for jb in (0..n).step_by(BLOCK) {
+        for ib in (0..n).step_by(BLOCK) {
+            for j in jb..(jb + BLOCK).min(n) {
+                for i in ib..(ib + BLOCK).min(n) {
+                    to[i * n + j] = from[j * n + i];
+                }
+            }
+        }
+    }
+}
+
+/// CPU wave queries for one set of settings (see the module docs).
+pub struct OceanWaveQuery {
+    cascades: Vec<QueryCascade>,
+    choppiness: f64,
+    period: f64,
+    cached_time: Option<f64>,
 }
 
 impl OceanWaveQuery {
-    /// Builds the queries for validated settings (the initial spectrum of every cascade, in f64).
+    /// Builds the queries for validated settings (the initial spectrum of every cascade, in f64,
+    /// as the GPU's): the answers agree with the GPU textures to f32 rounding.
     pub fn new(settings: &OceanSettings) -> Self {
         Self {
-            cascades: ReferenceCascade::all(settings),
+            cascades: ReferenceCascade::all(settings)
+                .into_iter()
+                .map(QueryCascade::new)
+                .collect(),
             choppiness: f64::from(settings.choppiness),
-            cached: None,
+            period: f64::from(settings.loop_period),
+            cached_time: None,
         }
     }
 
     /// Evaluates the fields at `time` (s) unless they are cached for it.
     pub fn prepare(&mut self, time: f64) {
-        if self.cached.as_ref().is_some_and(|(t, _)| *t == time) {
+        if self.cached_time == Some(time) {
             return;
         }
-        let fields = self
-            .cascades
-            .iter()
-            .map(|c| CascadeFields {
-                fields: c.fields(time),
-                velocity: c.velocity_fields(time),
-            })
-            .collect();
-        self.cached = Some((time, fields));
+        let period = self.period;
+        if self.cascades.len() > 1 {
+            // One task per cascade on Bevy's compute pool (all cores of the machine).
+            ComputeTaskPool::get_or_init(TaskPool::default).scope(|scope| {
+                for cascade in &mut self.cascades {
+                    scope.spawn(async move { cascade.evaluate(time, period) });
+                }
+            });
+        } else {
+            for cascade in &mut self.cascades {
+                cascade.evaluate(time, period);
+            }
+        }
+        self.cached_time = Some(time);
     }
 
     /// The water above each of `points` (world x, z in m) at `time` (s).
@@ -122,38 +313,10 @@ impl OceanWaveQuery {
     }
 
     fn fields_at(&self, world: DVec2) -> PointFields {
-        let (_, fields) = self.cached.as_ref().expect("prepare() before sampling");
+        debug_assert!(self.cached_time.is_some(), "prepare() before sampling");
         let mut sum = PointFields::default();
-        for (cascade, cached) in self.cascades.iter().zip(fields) {
-            let f = &cached.fields;
-            let n = cascade.n;
-            let t = world * (f64::from(n) / cascade.band.tile_length);
-            let (i0, j0) = (t.x.floor(), t.y.floor());
-            let (fx, fz) = (t.x - i0, t.y - j0);
-            let wrap = |v: f64| v.rem_euclid(f64::from(n)) as u32;
-            let (i0, j0) = (wrap(i0), wrap(j0));
-            let (i1, j1) = ((i0 + 1) % n, (j0 + 1) % n);
-            let sample = |grid: &[f64]| {
-                let at = |i: u32, j: u32| grid[(j * n + i) as usize];
-                (at(i0, j0) * (1.0 - fx) + at(i1, j0) * fx) * (1.0 - fz)
-                    + (at(i0, j1) * (1.0 - fx) + at(i1, j1) * fx) * fz
-            };
-            let bilinear = |field: Field| sample(f.get(field));
-            let [dh, ddx, ddz] = &cached.velocity;
-            sum.velocity += DVec3::new(
-                self.choppiness * sample(ddx),
-                sample(dh),
-                self.choppiness * sample(ddz),
-            );
-            sum.height += bilinear(Field::Height);
-            sum.displacement += DVec2::new(
-                bilinear(Field::DisplacementX),
-                bilinear(Field::DisplacementZ),
-            );
-            sum.slope += DVec2::new(bilinear(Field::SlopeX), bilinear(Field::SlopeZ));
-            sum.dx_dx += bilinear(Field::DxDx);
-            sum.dz_dz += bilinear(Field::DzDz);
-            sum.dx_dz += bilinear(Field::DxDz);
+        for cascade in &self.cascades {
+            cascade.add_fields(world, self.choppiness, &mut sum);
         }
         sum
     }
@@ -211,13 +374,30 @@ impl OceanWaveQuery {
 /// systems: take `ResMut<OceanWaves>` and [`sample`](Self::sample) the water under any point
 /// now, or at any other time with [`sample_at`](Self::sample_at). Kept up to date by
 /// [`OceanWavesPlugin`] (part of [`crate::OceanPlugin`]) in `PostUpdate`, after the clock
-/// advances; costs nothing until sampled, and the initial spectrum is rebuilt only on the first
-/// sample after the settings change.
+/// advances.
+///
+/// Costs nothing until sampled. Once an app samples, every new clock time is evaluated in the
+/// background (Bevy's `AsyncComputeTaskPool`, one task per cascade on the compute pool) while
+/// the frame renders, so the next frame's samples find their fields ready and cost only the
+/// bilinear lookups and Newton steps (BENCHMARKS.md). An app that stops sampling stops the
+/// background work after one frame. The initial spectrum is rebuilt only after a settings change.
 #[derive(Resource)]
 pub struct OceanWaves {
     settings: OceanSettings,
-    query: Option<OceanWaveQuery>,
+    state: WavesState,
     time: f64,
+    /// Sampled since the last update: keep evaluating new times ahead.
+    sampled: bool,
+}
+
+/// Where the fields of [`OceanWaves`] are.
+enum WavesState {
+    /// Not built (never sampled, or the settings changed).
+    Empty,
+    /// Built; fields cached for some time.
+    Ready(Box<OceanWaveQuery>),
+    /// Being built or evaluated in the background.
+    Pending(Task<Box<OceanWaveQuery>>),
 }
 
 impl OceanWaves {
@@ -225,8 +405,9 @@ impl OceanWaves {
     pub fn new(settings: &OceanSettings, time: f64) -> Self {
         Self {
             settings: settings.clone(),
-            query: None,
+            state: WavesState::Empty,
             time,
+            sampled: false,
         }
     }
 
@@ -237,9 +418,17 @@ impl OceanWaves {
     }
 
     fn query(&mut self) -> &mut OceanWaveQuery {
-        let settings = &self.settings;
-        self.query
-            .get_or_insert_with(|| OceanWaveQuery::new(settings))
+        self.sampled = true;
+        let state = std::mem::replace(&mut self.state, WavesState::Empty);
+        self.state = WavesState::Ready(match state {
+            WavesState::Ready(query) => query,
+            WavesState::Pending(task) => block_on(task),
+            WavesState::Empty => Box::new(OceanWaveQuery::new(&self.settings)),
+        });
+        match &mut self.state {
+            WavesState::Ready(query) => query,
+            _ => unreachable!("just set"),
+        }
     }
 
     /// The water above `point` (world x, z in m) now.
@@ -257,6 +446,36 @@ impl OceanWaves {
     pub fn sample_many(&mut self, points: &[DVec2]) -> Vec<OceanWaterSample> {
         let time = self.time;
         self.query().sample_many(points, time)
+    }
+
+    /// Whether the fields of the current time are being evaluated in the background.
+    pub fn is_evaluating(&self) -> bool {
+        matches!(self.state, WavesState::Pending(_))
+    }
+
+    /// Starts evaluating the current time in the background (after a sample since the last
+    /// call), building the queries first if the settings changed.
+    fn prefetch(&mut self) {
+        if !std::mem::take(&mut self.sampled) {
+            return;
+        }
+        let time = self.time;
+        let query = match std::mem::replace(&mut self.state, WavesState::Empty) {
+            WavesState::Ready(query) => Some(query),
+            WavesState::Empty => None,
+            pending @ WavesState::Pending(_) => {
+                self.state = pending;
+                return;
+            }
+        };
+        let settings = self.settings.clone();
+        self.state = WavesState::Pending(
+            AsyncComputeTaskPool::get_or_init(TaskPool::default).spawn(async move {
+                let mut query = query.unwrap_or_else(|| Box::new(OceanWaveQuery::new(&settings)));
+                query.prepare(time);
+                query
+            }),
+        );
     }
 }
 
@@ -285,8 +504,8 @@ impl FromWorld for OceanWaves {
     }
 }
 
-/// Drops the spectrum of [`OceanWaves`] when the settings change, and sets its time to the
-/// clock's.
+/// Drops the spectrum of [`OceanWaves`] when the settings change, sets its time to the clock's
+/// and, if it was sampled this frame, starts evaluating that time in the background.
 pub fn update_ocean_waves(
     settings: Res<OceanSettings>,
     clock: Res<OceanClock>,
@@ -294,17 +513,18 @@ pub fn update_ocean_waves(
 ) {
     if settings.is_changed() && waves.settings != *settings {
         waves.settings = settings.clone();
-        waves.query = None;
+        waves.state = WavesState::Empty;
     }
     if waves.time != clock.seconds {
         waves.time = clock.seconds;
+        waves.prefetch();
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::settings::OceanCascade;
+    use crate::{reference::Field, settings::OceanCascade};
 
     fn settings() -> OceanSettings {
         let mut s = OceanSettings {
@@ -375,8 +595,47 @@ mod tests {
             let second = (at(ci, cj) * (1.0 - fx) + at(ci + 1.0, cj) * fx) * (1.0 - fz)
                 + (at(ci, cj + 1.0) * (1.0 - fx) + at(ci + 1.0, cj + 1.0) * fx) * fz;
             let first = fields.get(Field::Height)[(j * 64 + i) as usize];
-            assert!((sample.height - (first + second)).abs() < 1e-12);
+            assert!((sample.height - (first + second)).abs() < 1e-5);
             assert_eq!(sample.iterations, 0);
+        }
+    }
+
+    #[test]
+    fn every_field_at_texel_points_is_the_reference_field() {
+        let mut s = settings();
+        s.cascades.truncate(1);
+        s.validate();
+        let mut query = OceanWaveQuery::new(&s);
+        let reference = &ReferenceCascade::all(&s)[0];
+        let time = 7.25;
+        let (fields, velocity) = (reference.fields(time), reference.velocity_fields(time));
+        query.prepare(time);
+        let lambda = f64::from(s.choppiness);
+        let spacing = reference.band.tile_length / 64.0;
+        for (i, j) in [(0u32, 0u32), (5, 9), (63, 17), (31, 32)] {
+            let at = (j * 64 + i) as usize;
+            let got = query.fields_at(DVec2::new(f64::from(i), f64::from(j)) * spacing);
+            let want = |f: Field| fields.get(f)[at];
+            let pairs = [
+                (got.height, want(Field::Height)),
+                (got.displacement.x, want(Field::DisplacementX)),
+                (got.displacement.y, want(Field::DisplacementZ)),
+                (got.slope.x, want(Field::SlopeX)),
+                (got.slope.y, want(Field::SlopeZ)),
+                (got.dx_dx, want(Field::DxDx)),
+                (got.dz_dz, want(Field::DzDz)),
+                (got.dx_dz, want(Field::DxDz)),
+                (got.velocity.y, velocity[0][at]),
+                (got.velocity.x, lambda * velocity[1][at]),
+                (got.velocity.z, lambda * velocity[2][at]),
+            ];
+            for (k, (a, b)) in pairs.into_iter().enumerate() {
+                // f32 transforms (as on the GPU) against the f64 reference.
+                assert!(
+                    (a - b).abs() < 1e-5 * (1.0 + b.abs()),
+                    "field {k} at ({i}, {j}): {a} vs {b}"
+                );
+            }
         }
     }
 
@@ -385,7 +644,8 @@ mod tests {
         // The surface point of a fixed source x⃗₀ moves with the sampled velocity.
         let s = settings();
         let mut query = OceanWaveQuery::new(&s);
-        let (t, eps) = (20.0, 1e-3);
+        // ε balances f32 rounding of the fields (~1e-7 m / ε) against the O((ωε)²) truncation.
+        let (t, eps) = (20.0, 1e-2);
         let lambda = f64::from(s.choppiness);
         for i in 0..20 {
             let p = DVec2::new(f64::from(i) * 13.1, f64::from(i) * -7.7);
@@ -401,7 +661,7 @@ mod tests {
                 lambda * (ahead.displacement.y - behind.displacement.y),
             ) / (2.0 * eps);
             assert!(
-                (fd - sample.velocity).length() < 1e-4 * sample.velocity.length().max(0.1),
+                (fd - sample.velocity).length() < 2e-3 * sample.velocity.length().max(0.1),
                 "{fd} vs {}",
                 sample.velocity
             );
@@ -424,6 +684,38 @@ mod tests {
             a.height,
             c.height
         );
+    }
+
+    #[test]
+    fn sampled_waves_evaluate_the_next_time_in_the_background() {
+        let mut app = App::new();
+        app.init_resource::<OceanClock>()
+            .insert_resource(settings())
+            .add_plugins(OceanWavesPlugin);
+        app.update();
+        let point = DVec2::new(-3.0, 11.0);
+        // Not sampled yet: a new time starts nothing.
+        app.world_mut().resource_mut::<OceanClock>().seconds = 1.0;
+        app.update();
+        assert!(!app.world().resource::<OceanWaves>().is_evaluating());
+        app.world_mut().resource_mut::<OceanWaves>().sample(point);
+        for (frame, time) in [2.0, 3.0].into_iter().enumerate() {
+            app.world_mut().resource_mut::<OceanClock>().seconds = time;
+            app.update();
+            let mut waves = app.world_mut().resource_mut::<OceanWaves>();
+            assert!(waves.is_evaluating(), "frame {frame}");
+            let expected = OceanWaveQuery::new(&settings()).sample(point, time);
+            assert_eq!(waves.sample(point), expected);
+        }
+        // Frames without samples (the first still evaluates ahead), then a sample: the fields of
+        // the stale background time are not used for the new one.
+        for time in [4.0, 5.0, 6.0] {
+            app.world_mut().resource_mut::<OceanClock>().seconds = time;
+            app.update();
+        }
+        let expected = OceanWaveQuery::new(&settings()).sample(point, 6.0);
+        let mut waves = app.world_mut().resource_mut::<OceanWaves>();
+        assert_eq!(waves.sample(point), expected);
     }
 
     #[test]
