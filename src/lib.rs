@@ -43,6 +43,7 @@
 //! The simulation's output textures are in [`sim::OceanImages`]; their layout is documented
 //! there.
 
+pub mod debug_texture;
 pub mod fft;
 pub mod material;
 pub mod query;

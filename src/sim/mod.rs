@@ -35,6 +35,7 @@ use bevy::{
     shader::load_shader_library,
 };
 
+pub use passes::ocean_simulation;
 pub use resources::{
     GpuOceanCascade, GpuOceanFrame, GpuOceanSpectrumParams, OceanBindGroups, OceanBuffers,
     OceanPipelineIds,

@@ -5,6 +5,7 @@
 
 mod bake;
 mod brdf;
+mod debug_texture;
 mod harness;
 mod harness_tests;
 mod probe;

@@ -1,0 +1,438 @@
+//! Debug texture: any output texture of any cascade, or its initial spectrum, as an image a GUI
+//! can show (the panel of `OceanEguiPlugin` does).
+//!
+//! Takes an [`OceanDebugTexture`] resource (what to show) and the simulation's outputs
+//! ([`OceanImages`], the h₀ buffer) and produces, every frame after the simulation, the RGBA8
+//! image [`OceanDebugTexture::image`] of N×N texels (`debug_texture.wgsl`): a channel value v
+//! maps to t = ½ + ½ (v − offset)/scale through [`diverging`] (blue, white, red); the spectrum
+//! shows log₁₀|h₀(k⃗)| over [offset − scale, offset] in grey, k⃗ = 0 in the centre. Nothing runs
+//! while [`OceanDebugTexture::enabled`] is false.
+
+use bevy::{
+    asset::{RenderAssetUsages, embedded_asset, load_embedded_asset},
+    core_pipeline::schedule::camera_driver,
+    prelude::*,
+    render::{
+        GpuResourceAppExt, Render, RenderApp, RenderSystems,
+        extract_resource::{ExtractResource, ExtractResourcePlugin},
+        render_asset::RenderAssets,
+        render_resource::{
+            binding_types::{
+                storage_buffer_read_only_sized, texture_2d_array, texture_storage_2d,
+                uniform_buffer,
+            },
+            *,
+        },
+        renderer::{RenderContext, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue},
+        texture::GpuImage,
+    },
+    shader::ShaderDefVal,
+};
+
+use crate::sim::{ExtractedOcean, OceanBuffers, OceanImages, OceanSystems, ocean_simulation};
+
+/// Edge of the debug pass's 2D workgroups.
+pub const DEBUG_WORKGROUP_SIZE: u32 = 8;
+
+/// What the debug texture shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
+pub enum OceanDebugSource {
+    /// `OceanImages::displacement`: λD_x, h, λD_z, λ∂D_x/∂z (m, m, m, 1).
+    #[default]
+    Displacement,
+    /// `OceanImages::derivatives`: ∂h/∂x, ∂h/∂z, λ∂D_x/∂x, λ∂D_z/∂z.
+    Derivatives,
+    /// `OceanImages::foam`: foam coverage, Jacobian J.
+    Foam,
+    /// The initial spectrum |h₀(k⃗)|, m (log scale; the channel is ignored).
+    InitialSpectrum,
+}
+
+impl OceanDebugSource {
+    /// Every source, in declaration order.
+    pub const ALL: [Self; 4] = [
+        Self::Displacement,
+        Self::Derivatives,
+        Self::Foam,
+        Self::InitialSpectrum,
+    ];
+
+    /// The names of the channels (r, g, b, a) of this source.
+    pub fn channels(self) -> &'static [&'static str] {
+        match self {
+            Self::Displacement => &["λ·Dx (m)", "height (m)", "λ·Dz (m)", "λ·∂Dx/∂z"],
+            Self::Derivatives => &["∂h/∂x", "∂h/∂z", "λ·∂Dx/∂x", "λ·∂Dz/∂z"],
+            Self::Foam => &["foam", "Jacobian"],
+            Self::InitialSpectrum => &["log₁₀ |h₀| (m)"],
+        }
+    }
+
+    /// A readable offset and scale for `channel` of this source, on a sea of significant wave
+    /// height `hs` (m): heights over ±H_s/2, slopes over ±0.5, J over 1 ± 1, foam over 0..1,
+    /// the spectrum over six decades below `hs`/100.
+    pub fn default_range(self, channel: u32, hs: f32) -> (f32, f32) {
+        let hs = if hs.is_finite() && hs > 1e-3 { hs } else { 1.0 };
+        match (self, channel) {
+            (Self::Displacement, 0..=2) => (0.0, 0.5 * hs),
+            (Self::Foam, 0) => (0.5, 0.5),
+            (Self::Foam, _) => (1.0, 1.0),
+            (Self::InitialSpectrum, _) => ((0.01 * hs).log10(), 6.0),
+            _ => (0.0, 0.5),
+        }
+    }
+}
+
+/// What the debug texture shows, and the image it is drawn into. Insert or edit it at any
+/// time; [`OceanDebugTexturePlugin`] (added by `OceanEguiPlugin`) keeps the image sized to the
+/// simulation.
+#[derive(Resource, Clone, Debug, Reflect)]
+#[reflect(Resource)]
+pub struct OceanDebugTexture {
+    /// Draw it at all. Default false (the pass costs nothing then).
+    pub enabled: bool,
+    /// Which texture. Default [`OceanDebugSource::Displacement`].
+    pub source: OceanDebugSource,
+    /// Cascade (array layer), in [0, cascades − 1] (clamped). Default 0.
+    pub cascade: u32,
+    /// Channel 0–3 (r, g, b, a; clamped to the source's channels). Default 1 (height).
+    pub channel: u32,
+    /// Value shown white (textures), or the top of the log₁₀ range (spectrum). Default 0.
+    pub offset: f32,
+    /// Value distance from `offset` shown fully blue or red (textures), or the decades shown
+    /// (spectrum), > 0. Default 1.
+    pub scale: f32,
+    /// The RGBA8 image, N×N texels (replaced when N changes). Set by the plugin.
+    pub image: Handle<Image>,
+}
+
+impl Default for OceanDebugTexture {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            source: OceanDebugSource::Displacement,
+            cascade: 0,
+            channel: 1,
+            offset: 0.0,
+            scale: 1.0,
+            image: Handle::default(),
+        }
+    }
+}
+
+/// The colour (linear RGB, 0..1) of t ∈ [0, 1] in the debug view: blue at 0, white at ½, red
+/// at 1 (the CPU mirror of `diverging` in `debug_texture.wgsl`).
+pub fn diverging(t: f32) -> [f32; 3] {
+    let t = t.clamp(0.0, 1.0);
+    let (blue, red) = ([0.10, 0.25, 0.85], [0.85, 0.15, 0.10]);
+    let mix = |a: [f32; 3], b: [f32; 3], s: f32| std::array::from_fn(|i| a[i] + (b[i] - a[i]) * s);
+    if t < 0.5 {
+        mix(blue, [1.0; 3], 2.0 * t)
+    } else {
+        mix([1.0; 3], red, 2.0 * t - 1.0)
+    }
+}
+
+/// The debug texture pass. Added by `OceanEguiPlugin`; add it yourself to show the texture in
+/// your own GUI.
+pub struct OceanDebugTexturePlugin;
+
+impl Plugin for OceanDebugTexturePlugin {
+    fn build(&self, app: &mut App) {
+        embedded_asset!(app, "debug_texture.wgsl");
+        app.init_resource::<OceanDebugTexture>()
+            .register_type::<OceanDebugTexture>()
+            .add_plugins(ExtractResourcePlugin::<ExtractedDebugTexture>::default())
+            .add_systems(
+                PostUpdate,
+                update_debug_texture_image.after(OceanSystems::Simulate),
+            );
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app
+            .add_systems(
+                Render,
+                prepare_debug_texture.in_set(RenderSystems::PrepareBindGroups),
+            )
+            .add_systems(
+                RenderGraph,
+                draw_debug_texture
+                    .in_set(RenderGraphSystems::Render)
+                    .after(ocean_simulation)
+                    .before(camera_driver),
+            );
+    }
+
+    fn finish(&self, app: &mut App) {
+        if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
+            render_app.init_gpu_resource::<DebugTexturePipeline>();
+        }
+    }
+}
+
+/// Keeps the image N×N and `cascade`/`channel` in range.
+fn update_debug_texture_image(
+    mut debug: ResMut<OceanDebugTexture>,
+    ocean: Option<Res<OceanImages>>,
+    mut images: ResMut<Assets<Image>>,
+) {
+    let Some(ocean) = ocean else {
+        return;
+    };
+    let n = ocean.fft_size;
+    let fits = images
+        .get(&debug.image)
+        .is_some_and(|image| image.width() == n && image.height() == n);
+    if !fits {
+        let mut image = Image::new_fill(
+            Extent3d {
+                width: n,
+                height: n,
+                depth_or_array_layers: 1,
+            },
+            TextureDimension::D2,
+            &[0, 0, 0, 255],
+            TextureFormat::Rgba8Unorm,
+            RenderAssetUsages::RENDER_WORLD,
+        );
+        image.texture_descriptor.usage = TextureUsages::STORAGE_BINDING
+            | TextureUsages::TEXTURE_BINDING
+            | TextureUsages::COPY_SRC;
+        debug.image = images.add(image);
+    }
+    let channels = debug.source.channels().len() as u32;
+    let (cascade, channel) = (
+        debug.cascade.min(ocean.cascades.saturating_sub(1)),
+        debug.channel.min(channels - 1),
+    );
+    if debug.cascade != cascade || debug.channel != channel {
+        debug.cascade = cascade;
+        debug.channel = channel;
+    }
+    if !(debug.scale.is_finite() && debug.scale > 0.0 && debug.offset.is_finite()) {
+        warn!(
+            "bevy_ocean: OceanDebugTexture.scale must be finite and > 0, offset finite; using 1 and 0"
+        );
+        debug.scale = 1.0;
+        debug.offset = 0.0;
+    }
+}
+
+/// The request as the render world sees it.
+#[derive(Resource, Clone, Debug)]
+struct ExtractedDebugTexture {
+    request: OceanDebugTexture,
+}
+
+impl ExtractResource for ExtractedDebugTexture {
+    type Source = OceanDebugTexture;
+
+    fn extract_resource(debug: &Self::Source) -> Self {
+        Self {
+            request: debug.clone(),
+        }
+    }
+}
+
+/// The uniform of `debug_texture.wgsl`.
+#[derive(Clone, Copy, Debug, Default, ShaderType)]
+struct GpuDebugTexture {
+    n: u32,
+    cascade: u32,
+    channel: u32,
+    mode: u32,
+    offset: f32,
+    scale: f32,
+}
+
+const MODE_TEXTURE: u32 = 0;
+const MODE_SPECTRUM: u32 = 1;
+
+/// The debug pass's layout and pipeline.
+#[derive(Resource)]
+struct DebugTexturePipeline {
+    layout: BindGroupLayoutDescriptor,
+    pipeline: CachedComputePipelineId,
+}
+
+impl FromWorld for DebugTexturePipeline {
+    fn from_world(world: &mut World) -> Self {
+        let layout = BindGroupLayoutDescriptor::new(
+            "ocean_debug_texture_layout",
+            &BindGroupLayoutEntries::sequential(
+                ShaderStages::COMPUTE,
+                (
+                    uniform_buffer::<GpuDebugTexture>(false),
+                    texture_2d_array(TextureSampleType::Float { filterable: false }),
+                    storage_buffer_read_only_sized(false, None),
+                    texture_storage_2d(TextureFormat::Rgba8Unorm, StorageTextureAccess::WriteOnly),
+                ),
+            ),
+        );
+        let shader = load_embedded_asset!(world, "debug_texture.wgsl");
+        let pipeline =
+            world
+                .resource::<PipelineCache>()
+                .queue_compute_pipeline(ComputePipelineDescriptor {
+                    label: Some("ocean_debug_texture".into()),
+                    layout: vec![layout.clone()],
+                    shader,
+                    shader_defs: vec![
+                        ShaderDefVal::UInt("DEBUG_WORKGROUP_SIZE".into(), DEBUG_WORKGROUP_SIZE),
+                        ShaderDefVal::UInt("MODE_TEXTURE".into(), MODE_TEXTURE),
+                        ShaderDefVal::UInt("MODE_SPECTRUM".into(), MODE_SPECTRUM),
+                    ],
+                    entry_point: Some("main".into()),
+                    ..default()
+                });
+        Self { layout, pipeline }
+    }
+}
+
+/// This frame's bind group and grid size.
+#[derive(Resource)]
+struct DebugTextureBindGroup {
+    bind_group: BindGroup,
+    n: u32,
+    uniform: UniformBuffer<GpuDebugTexture>,
+}
+
+/// Writes the uniform and binds the chosen texture, the h₀ buffer and the image.
+#[allow(clippy::too_many_arguments)]
+fn prepare_debug_texture(
+    mut commands: Commands,
+    debug: Option<Res<ExtractedDebugTexture>>,
+    ocean: Option<Res<ExtractedOcean>>,
+    buffers: Option<Res<OceanBuffers>>,
+    pipeline: Option<Res<DebugTexturePipeline>>,
+    gpu_images: Res<RenderAssets<GpuImage>>,
+    cache: Res<PipelineCache>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+    existing: Option<ResMut<DebugTextureBindGroup>>,
+) {
+    let (Some(debug), Some(ocean), Some(buffers), Some(pipeline)) =
+        (debug, ocean, buffers, pipeline)
+    else {
+        return;
+    };
+    let request = &debug.request;
+    let images = &ocean.images;
+    if !request.enabled
+        || buffers.spectrum_pending
+        || buffers.fft_size != images.fft_size
+        || request.cascade >= images.cascades
+    {
+        commands.remove_resource::<DebugTextureBindGroup>();
+        return;
+    }
+    let source = match request.source {
+        OceanDebugSource::Displacement | OceanDebugSource::InitialSpectrum => &images.displacement,
+        OceanDebugSource::Derivatives => &images.derivatives,
+        OceanDebugSource::Foam => &images.foam,
+    };
+    let (Some(source), Some(target)) = (gpu_images.get(source), gpu_images.get(&request.image))
+    else {
+        commands.remove_resource::<DebugTextureBindGroup>();
+        return;
+    };
+    if target.texture_descriptor.size.width != images.fft_size {
+        commands.remove_resource::<DebugTextureBindGroup>();
+        return;
+    }
+    let value = GpuDebugTexture {
+        n: images.fft_size,
+        cascade: request.cascade,
+        channel: request.channel.min(3),
+        mode: if request.source == OceanDebugSource::InitialSpectrum {
+            MODE_SPECTRUM
+        } else {
+            MODE_TEXTURE
+        },
+        offset: request.offset,
+        scale: request.scale,
+    };
+    let mut uniform = match existing {
+        Some(mut existing) => std::mem::take(&mut existing.uniform),
+        None => UniformBuffer::default(),
+    };
+    uniform.set(value);
+    uniform.write_buffer(&device, &queue);
+    let Some(binding) = uniform.binding() else {
+        return;
+    };
+    let bind_group = device.create_bind_group(
+        "ocean_debug_texture",
+        &cache.get_bind_group_layout(&pipeline.layout),
+        &BindGroupEntries::sequential((
+            binding,
+            &source.texture_view,
+            buffers.h0.as_entire_binding(),
+            &target.texture_view,
+        )),
+    );
+    commands.insert_resource(DebugTextureBindGroup {
+        bind_group,
+        n: images.fft_size,
+        uniform,
+    });
+}
+
+/// Draws the debug texture (after the simulation, before the cameras).
+fn draw_debug_texture(
+    mut ctx: RenderContext,
+    bind_group: Option<Res<DebugTextureBindGroup>>,
+    pipeline: Option<Res<DebugTexturePipeline>>,
+    cache: Res<PipelineCache>,
+) {
+    let (Some(bind_group), Some(pipeline)) = (bind_group, pipeline) else {
+        return;
+    };
+    let Some(compute) = cache.get_compute_pipeline(pipeline.pipeline) else {
+        return;
+    };
+    let groups = bind_group.n.div_ceil(DEBUG_WORKGROUP_SIZE);
+    let mut pass = ctx
+        .command_encoder()
+        .begin_compute_pass(&ComputePassDescriptor {
+            label: Some("ocean/debug_texture"),
+            timestamp_writes: None,
+        });
+    pass.set_pipeline(compute);
+    pass.set_bind_group(0, &bind_group.bind_group, &[]);
+    pass.dispatch_workgroups(groups, groups, 1);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_diverging_map_runs_blue_white_red() {
+        assert_eq!(diverging(0.0), [0.10, 0.25, 0.85]);
+        assert_eq!(diverging(0.5), [1.0; 3]);
+        assert_eq!(diverging(1.0), [0.85, 0.15, 0.10]);
+        assert_eq!(diverging(-3.0), diverging(0.0));
+        // Monotone in red from the blue end to the middle, in blue from the middle to the red end.
+        for i in 0..50 {
+            let (a, b) = (i as f32 / 100.0, (i + 1) as f32 / 100.0);
+            assert!(diverging(b)[0] >= diverging(a)[0]);
+            assert!(diverging(b + 0.5)[2] <= diverging(a + 0.5)[2]);
+        }
+    }
+
+    #[test]
+    fn default_ranges_are_finite_and_positive() {
+        for source in OceanDebugSource::ALL {
+            for channel in 0..source.channels().len() as u32 {
+                for hs in [0.0, f32::NAN, 0.3, 12.0] {
+                    let (offset, scale) = source.default_range(channel, hs);
+                    assert!(
+                        offset.is_finite() && scale > 0.0,
+                        "{source:?} {channel} {hs}"
+                    );
+                }
+            }
+        }
+    }
+}
