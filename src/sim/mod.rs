@@ -197,8 +197,8 @@ impl Plugin for OceanSimulationPlugin {
             }
         };
         app.insert_resource(precision);
-        if let Some(max_fft_size) = Self::start_render_world(app, precision) {
-            app.insert_resource(OceanDeviceLimits { max_fft_size });
+        if let Some(limits) = Self::start_render_world(app, precision) {
+            app.insert_resource(limits);
         }
         // The textures exist from the first frame on, for materials built at startup (blank
         // when the simulation cannot run on this device).
@@ -210,9 +210,12 @@ impl Plugin for OceanSimulationPlugin {
 }
 
 impl OceanSimulationPlugin {
-    /// Adds the render-world resources and systems; returns the device's largest FFT size, or
-    /// `None` (with a warning) when the device cannot run the simulation.
-    fn start_render_world(app: &mut App, precision: OceanTexturePrecision) -> Option<u32> {
+    /// Adds the render-world resources and systems; returns the device's limits, or `None`
+    /// (with a warning) when the device cannot run the simulation.
+    fn start_render_world(
+        app: &mut App,
+        precision: OceanTexturePrecision,
+    ) -> Option<OceanDeviceLimits> {
         let render_app = app.get_sub_app_mut(RenderApp)?;
         let max_fft_size = match check_device_support(render_app.world(), precision) {
             Ok(max_fft_size) => max_fft_size,
@@ -224,8 +227,23 @@ impl OceanSimulationPlugin {
         if max_fft_size < MAX_FFT_SIZE {
             info!("bevy_ocean: this device simulates FFT sizes up to {max_fft_size}");
         }
+        let software = render_app
+            .world()
+            .resource::<RenderAdapter>()
+            .get_info()
+            .device_type
+            == wgpu::DeviceType::Cpu;
+        let limits = OceanDeviceLimits {
+            max_fft_size,
+            anisotropy: if software { 1 } else { ANISOTROPY },
+        };
+        if software {
+            info!(
+                "bevy_ocean: software adapter; simulation textures without anisotropic filtering"
+            );
+        }
         render_app
-            .insert_resource(OceanDeviceLimits { max_fft_size })
+            .insert_resource(limits)
             .insert_resource(precision)
             .init_gpu_resource::<resources::OceanPipelines>()
             .init_resource::<SpecializedComputePipelines<resources::OceanPipelines>>()
@@ -244,7 +262,7 @@ impl OceanSimulationPlugin {
                     .in_set(RenderGraphSystems::Render)
                     .before(camera_driver),
             );
-        Some(max_fft_size)
+        Some(limits)
     }
 }
 
@@ -312,7 +330,15 @@ fn check_device_support(
 pub struct OceanDeviceLimits {
     /// Largest supported FFT size N.
     pub max_fft_size: u32,
+    /// Anisotropic filtering of the simulation textures' samplers: [`ANISOTROPY`], or 1 on a
+    /// software adapter (llvmpipe filters anisotropically sample by sample: minutes per frame
+    /// for views toward the horizon).
+    pub anisotropy: u16,
 }
+
+/// Anisotropic filtering of the simulation textures on hardware adapters (the surface shader's
+/// LEADR table assumes the level an 8× anisotropic filter picks).
+pub const ANISOTROPY: u16 = 8;
 
 /// Clamps impossible settings in place (one `warn!` per field) whenever they change.
 pub fn validate_ocean_settings(
@@ -368,6 +394,7 @@ pub fn update_ocean_images(
     settings: Res<OceanSettings>,
     precision: Res<OceanTexturePrecision>,
     images: Option<Res<OceanImages>>,
+    limits: Option<Res<OceanDeviceLimits>>,
     mut assets: ResMut<Assets<Image>>,
 ) {
     let n = settings.fft_size;
@@ -392,7 +419,8 @@ pub fn update_ocean_images(
     {
         return;
     }
-    let mut image = |label| assets.add(simulation_image(n, cascades, format, label));
+    let anisotropy = limits.map_or(ANISOTROPY, |l| l.anisotropy);
+    let mut image = |label| assets.add(simulation_image(n, cascades, format, anisotropy, label));
     commands.insert_resource(OceanImages {
         displacement: image("ocean_displacement"),
         derivatives: image("ocean_derivatives"),
@@ -403,7 +431,13 @@ pub fn update_ocean_images(
     });
 }
 
-fn simulation_image(n: u32, layers: u32, format: TextureFormat, label: &'static str) -> Image {
+fn simulation_image(
+    n: u32,
+    layers: u32,
+    format: TextureFormat,
+    anisotropy: u16,
+    label: &'static str,
+) -> Image {
     let mut image = Image::new_uninit(
         Extent3d {
             width: n,
@@ -430,7 +464,7 @@ fn simulation_image(n: u32, layers: u32, format: TextureFormat, label: &'static 
         mag_filter: ImageFilterMode::Linear,
         min_filter: ImageFilterMode::Linear,
         mipmap_filter: ImageFilterMode::Linear,
-        anisotropy_clamp: 8,
+        anisotropy_clamp: anisotropy,
         ..default()
     });
     image
