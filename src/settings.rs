@@ -24,6 +24,22 @@ pub const PRESETS: [&str; 6] = [
     "long_swell",
 ];
 
+/// The RON text of every preset, compiled in (see [`OceanSettings::preset`]).
+const PRESET_FILES: [(&str, &str); 6] = [
+    ("calm", include_str!("../assets/ocean/calm.ron")),
+    (
+        "moderate_breeze",
+        include_str!("../assets/ocean/moderate_breeze.ron"),
+    ),
+    ("gale", include_str!("../assets/ocean/gale.ron")),
+    ("storm", include_str!("../assets/ocean/storm.ron")),
+    (
+        "shallow_coast",
+        include_str!("../assets/ocean/shallow_coast.ron"),
+    ),
+    ("long_swell", include_str!("../assets/ocean/long_swell.ron")),
+];
+
 /// The loop period is at least this many peak periods (see `OceanSettings::loop_period`).
 pub const MIN_LOOPS_PER_PEAK: f64 = 32.0;
 
@@ -427,6 +443,18 @@ impl OceanSettings {
         ron::from_str(text).map_err(|e| format!("invalid ocean settings: {e}"))
     }
 
+    /// A shipped preset by name (one of [`PRESETS`]), from `assets/ocean/<name>.ron` compiled
+    /// into the crate (so it works in any game, whatever its asset folder holds), validated.
+    pub fn preset(name: &str) -> Option<Self> {
+        let text = PRESET_FILES
+            .iter()
+            .find(|(preset, _)| *preset == name)
+            .map(|(_, text)| *text)?;
+        let mut settings = Self::from_ron(text).ok()?;
+        settings.validate();
+        Some(settings)
+    }
+
     /// The settings as pretty RON text, every field written.
     pub fn to_ron(&self) -> String {
         ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
@@ -686,6 +714,14 @@ mod tests {
             );
             heights.push((name, settings.significant_wave_height()));
         }
+        // The compiled-in copies are these files.
+        for name in PRESETS {
+            let text = std::fs::read_to_string(dir.join(format!("{name}.ron"))).unwrap();
+            let mut from_file = OceanSettings::from_ron(&text).unwrap();
+            from_file.validate();
+            assert_eq!(OceanSettings::preset(name), Some(from_file), "{name}");
+        }
+        assert_eq!(OceanSettings::preset("hurricane"), None);
         // Calm < moderate breeze < gale < storm.
         let h = |n: &str| heights.iter().find(|(name, _)| *name == n).unwrap().1;
         assert!(h("calm") < h("moderate_breeze"), "{heights:?}");
