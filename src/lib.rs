@@ -45,6 +45,8 @@
 
 pub mod debug_texture;
 pub mod fft;
+#[cfg(feature = "egui")]
+pub mod gui;
 pub mod material;
 pub mod query;
 pub mod readback;
@@ -60,6 +62,8 @@ use bevy::prelude::*;
 /// Everything most apps need: `use bevy_ocean::prelude::*`.
 pub mod prelude {
     pub use crate::OceanPlugin;
+    #[cfg(feature = "egui")]
+    pub use crate::gui::OceanEguiPlugin;
     pub use crate::material::{OceanDebugView, OceanMaterial, OceanSpecularModel};
     pub use crate::query::{OceanWaterSample, OceanWaves};
     pub use crate::settings::{
