@@ -1,14 +1,18 @@
 //! CPU benchmarks (criterion): the f64 spectrum, the CPU reference simulation, the CPU mirror of
 //! the GPU's Stockham FFT against rustfft, and CPU wave queries. `cargo bench --bench cpu`.
 
-use std::hint::black_box;
+use std::{
+    hint::black_box,
+    time::{Duration, Instant},
+};
 
-use bevy::math::DVec2;
+use bevy::{math::DVec2, prelude::App};
 use bevy_ocean::{
     fft::{stockham_inverse, twiddles_f64},
-    query::OceanWaveQuery,
+    query::{OceanWaveQuery, OceanWaves, OceanWavesPlugin},
     reference::ReferenceCascade,
     settings::OceanSettings,
+    sim::OceanClock,
     spectrum::initial_spectrum,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -85,5 +89,52 @@ fn queries(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, spectrum, reference, fft_line, queries);
+/// What a game's frame pays on its main thread for 300 queries through `OceanWaves`: the clock
+/// advances (the plugin starts evaluating the new time in the background), the frame renders
+/// (modelled by a 12 ms sleep), then the game samples. Only the samples are timed.
+fn frame_queries(c: &mut Criterion) {
+    let mut app = App::new();
+    let mut settings = OceanSettings::default();
+    settings.validate();
+    app.init_resource::<OceanClock>()
+        .insert_resource(settings)
+        .add_plugins(OceanWavesPlugin);
+    app.update();
+    let points: Vec<DVec2> = (0..300)
+        .map(|i| DVec2::new(f64::from(i) * 1.7 - 250.0, f64::from(i % 17) * 9.1))
+        .collect();
+    app.world_mut()
+        .resource_mut::<OceanWaves>()
+        .sample(points[0]);
+    let mut group = c.benchmark_group("OceanWaves frame");
+    group.sample_size(30);
+    group.bench_function("300 samples on the main thread, new time prefetched", |b| {
+        b.iter_custom(|frames| {
+            let mut total = Duration::ZERO;
+            for _ in 0..frames {
+                app.world_mut().resource_mut::<OceanClock>().seconds += 1.0 / 60.0;
+                app.update();
+                std::thread::sleep(Duration::from_millis(12));
+                let start = Instant::now();
+                black_box(
+                    app.world_mut()
+                        .resource_mut::<OceanWaves>()
+                        .sample_many(&points),
+                );
+                total += start.elapsed();
+            }
+            total
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    spectrum,
+    reference,
+    fft_line,
+    queries,
+    frame_queries
+);
 criterion_main!(benches);

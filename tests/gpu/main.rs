@@ -6,6 +6,7 @@
 mod bake;
 mod brdf;
 mod debug_texture;
+mod demo;
 mod harness;
 mod harness_tests;
 mod probe;

@@ -1,0 +1,600 @@
+//! The ocean demo: the sea to the horizon under Bevy's atmosphere, a pan-orbit camera, and the
+//! live panel of `OceanEguiPlugin` over every parameter, with a scene window for the time of
+//! day, bloom, tonemapping, fog and exposure.
+//!
+//! `cargo run --release --example demo` opens a window. Camera: left drag orbits, right or
+//! middle drag pans, the wheel or a pinch zooms; keys: arrows or A/D/W/S orbit, Q/E zoom,
+//! I/J/K/L pan; Esc quits; F1 hides the panel.
+//!
+//! `cargo run --release --example demo -- --frames 120 --screenshot demo.png [--size 1280x720]
+//! [--preset storm]` renders 120 frames headless, panel included, and writes the last one.
+
+#[path = "support/headless.rs"]
+mod headless;
+
+use std::{f32::consts::PI, path::PathBuf};
+
+use bevy::{
+    asset::RenderAssetUsages,
+    camera::{Exposure, RenderTarget},
+    core_pipeline::tonemapping::Tonemapping,
+    input::{
+        gestures::PinchGesture,
+        mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit},
+    },
+    light::light_consts::lux,
+    math::DVec2,
+    pbr::{DistanceFog, FogFalloff},
+    post_process::bloom::Bloom,
+    prelude::*,
+    render::{
+        RenderApp,
+        render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages},
+    },
+};
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui, input::EguiWantsInput};
+use bevy_ocean::{
+    prelude::*,
+    readback::read_texture,
+    settings::PRESETS,
+    sky::{equirectangular_image, load_sky_image},
+};
+
+/// The command line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Frames to render headless (None: open a window).
+    pub frames: Option<u32>,
+    /// Where the headless run writes its last frame (PNG).
+    pub screenshot: Option<PathBuf>,
+    /// Size of the headless image, pixels.
+    pub size: UVec2,
+    /// A preset to start from (one of `PRESETS`).
+    pub preset: Option<String>,
+    /// The sky.
+    pub sky: SkyChoice,
+}
+
+/// The sky the demo starts with (`--sky`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum SkyChoice {
+    /// Bevy's atmosphere (`atmosphere`, the default).
+    Atmosphere,
+    /// A procedural gradient sky with a sun disc, as an equirectangular image (`gradient`).
+    Gradient,
+    /// An equirectangular EXR/HDR file.
+    Image(PathBuf),
+}
+
+/// Parses the arguments after the program name; errors are one line.
+pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
+    let mut options = Options {
+        frames: None,
+        screenshot: None,
+        size: UVec2::new(1280, 720),
+        preset: None,
+        sky: SkyChoice::Atmosphere,
+    };
+    while let Some(arg) = args.next() {
+        let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
+        match arg.as_str() {
+            "--frames" => {
+                let v = value("--frames")?;
+                let frames: u32 = v
+                    .parse()
+                    .map_err(|_| format!("--frames {v}: not a whole number"))?;
+                if frames == 0 {
+                    return Err("--frames must be at least 1".into());
+                }
+                options.frames = Some(frames);
+            }
+            "--screenshot" => options.screenshot = Some(value("--screenshot")?.into()),
+            "--size" => {
+                let v = value("--size")?;
+                let size = v
+                    .split_once('x')
+                    .and_then(|(w, h)| Some(UVec2::new(w.parse().ok()?, h.parse().ok()?)))
+                    .filter(|s| (16..=8192).contains(&s.x) && (16..=8192).contains(&s.y))
+                    .ok_or(format!(
+                        "--size {v}: expected WIDTHxHEIGHT, each 16 to 8192"
+                    ))?;
+                options.size = size;
+            }
+            "--preset" => {
+                let v = value("--preset")?;
+                if !PRESETS.contains(&v.as_str()) {
+                    return Err(format!(
+                        "--preset {v}: unknown (one of {})",
+                        PRESETS.join(", ")
+                    ));
+                }
+                options.preset = Some(v);
+            }
+            "--sky" => {
+                options.sky = match value("--sky")?.as_str() {
+                    "atmosphere" => SkyChoice::Atmosphere,
+                    "gradient" => SkyChoice::Gradient,
+                    path => {
+                        let path = PathBuf::from(path);
+                        if !path.is_file() {
+                            return Err(format!(
+                                "--sky {}: not atmosphere, gradient or an existing EXR/HDR file",
+                                path.display()
+                            ));
+                        }
+                        SkyChoice::Image(path)
+                    }
+                };
+            }
+            other => {
+                return Err(format!(
+                    "unknown argument {other} (use --frames N --screenshot PATH --size WxH \
+                     --preset NAME --sky atmosphere|gradient|PATH)"
+                ));
+            }
+        }
+    }
+    match (options.frames, &options.screenshot) {
+        (Some(_), None) => Err("--frames needs --screenshot PATH".into()),
+        (None, Some(_)) => {
+            options.frames = Some(120);
+            Ok(options)
+        }
+        _ => Ok(options),
+    }
+}
+
+fn main() -> std::process::ExitCode {
+    let options = match parse_args(std::env::args().skip(1)) {
+        Ok(options) => options,
+        Err(message) => {
+            eprintln!("demo: {message}");
+            return std::process::ExitCode::from(2);
+        }
+    };
+    let mut app = build_app(&options);
+    if options.frames.is_none() {
+        app.run();
+        return std::process::ExitCode::SUCCESS;
+    }
+    match run_headless(&mut app, &options) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("demo: {message}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// The headless run's target image.
+#[derive(Resource)]
+struct Headless {
+    target: Handle<Image>,
+}
+
+/// The demo's app: a window, or (with `--frames`) an image target stepped by hand.
+pub fn build_app(options: &Options) -> App {
+    let mut app = App::new();
+    if options.frames.is_some() {
+        // A steady 60 frames per simulated second, whatever the machine.
+        headless::add_headless_plugins(&mut app, 1.0 / 60.0);
+        let mut image = Image::new_uninit(
+            Extent3d {
+                width: options.size.x,
+                height: options.size.y,
+                depth_or_array_layers: 1,
+            },
+            TextureDimension::D2,
+            TextureFormat::Rgba8UnormSrgb,
+            RenderAssetUsages::RENDER_WORLD,
+        );
+        image.texture_descriptor.usage |=
+            TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC;
+        let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+        app.insert_resource(Headless { target });
+    } else {
+        app.add_plugins(DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window {
+                title: "bevy_ocean demo".into(),
+                ..default()
+            }),
+            ..default()
+        }));
+    }
+    let settings = options
+        .preset
+        .as_deref()
+        .and_then(OceanSettings::preset)
+        .unwrap_or_default();
+    let sky = start_sky(
+        &options.sky,
+        &mut app.world_mut().resource_mut::<Assets<Image>>(),
+    );
+    let sky = sky.unwrap_or_else(|e| {
+        error!("demo: {e}; using the atmosphere");
+        OceanSky::Atmosphere
+    });
+    app.insert_resource(settings)
+        .insert_resource(StartSky(sky))
+        .add_plugins((OceanPlugin, OceanEguiPlugin))
+        .init_resource::<Scene>()
+        .add_systems(Startup, setup)
+        .add_systems(Update, (pan_orbit_camera, quit_on_escape))
+        .add_systems(EguiPrimaryContextPass, scene_window)
+        .add_systems(PostUpdate, apply_scene);
+    app
+}
+
+/// Runs the frames and writes the last one as a PNG.
+pub fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
+    headless::finish(app);
+    for _ in 0..options.frames.unwrap_or(120) {
+        app.update();
+    }
+    let target = app.world().resource::<Headless>().target.clone();
+    let data = read_texture(app.sub_app(RenderApp).world(), &target, 0)?;
+    let bytes: Vec<u8> = data
+        .layer(0)
+        .iter()
+        .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect();
+    let path = options.screenshot.as_ref().ok_or("no --screenshot path")?;
+    image::save_buffer(
+        path,
+        &bytes,
+        data.width,
+        data.height,
+        image::ColorType::Rgba8,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// The scene around the ocean, edited in the "Scene" window.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// Local solar time, hours, in [4.5, 19.5] (sunrise about 6, sunset about 18).
+    pub time_of_day: f32,
+    /// Highest sun elevation (at noon), degrees, in [5, 90].
+    pub noon_elevation: f32,
+    /// Camera exposure, EV100, in [8, 16].
+    pub exposure: f32,
+    /// The tonemapper.
+    pub tonemapping: Tonemapping,
+    /// Bloom on.
+    pub bloom: bool,
+    /// Bloom intensity, in [0, 1].
+    pub bloom_intensity: f32,
+    /// Distance fog on.
+    pub fog: bool,
+    /// Fog visibility (distance at which contrast falls to 5 %), m, in [100, 1 000 000].
+    pub fog_visibility: f32,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Self {
+            time_of_day: 16.5,
+            noon_elevation: 60.0,
+            exposure: 13.0,
+            tonemapping: Tonemapping::AgX,
+            bloom: true,
+            bloom_intensity: 0.15,
+            fog: true,
+            fog_visibility: 60_000.0,
+        }
+    }
+}
+
+impl Scene {
+    /// Direction toward the sun: it rises in the east (+X), culminates in the south (−Z) at
+    /// `noon_elevation` and sets in the west, below the horizon outside 6–18 h.
+    pub fn sun_direction(&self) -> Vec3 {
+        let hour_angle = (self.time_of_day - 12.0) / 12.0 * PI;
+        let elevation = (self.noon_elevation.to_radians().sin() * hour_angle.cos()).asin();
+        let azimuth = hour_angle; // 0 at noon (south), −π/2 in the morning (east).
+        Vec3::new(
+            -azimuth.sin() * elevation.cos(),
+            elevation.sin(),
+            -azimuth.cos() * elevation.cos(),
+        )
+        .normalize()
+    }
+}
+
+/// The orbit camera's state: it looks at `focus` from `radius` metres at `yaw`/`pitch`.
+#[derive(Component, Clone, Copy, Debug)]
+pub struct PanOrbit {
+    /// The point looked at, m.
+    pub focus: Vec3,
+    /// Distance from the focus, m, in [2, 20 000].
+    pub radius: f32,
+    /// Rotation about +Y, rad.
+    pub yaw: f32,
+    /// Angle below the horizontal of the view, rad, in [−0.2, 1.5].
+    pub pitch: f32,
+}
+
+impl PanOrbit {
+    fn transform(&self) -> Transform {
+        let rotation = Quat::from_euler(EulerRot::YXZ, self.yaw, -self.pitch, 0.0);
+        let eye = self.focus + rotation * Vec3::new(0.0, 0.0, self.radius);
+        Transform::from_translation(eye).looking_at(self.focus, Vec3::Y)
+    }
+}
+
+/// The sun.
+#[derive(Component)]
+struct Sun;
+
+/// The sky chosen on the command line.
+#[derive(Resource)]
+struct StartSky(OceanSky);
+
+/// The sky of `--sky`, or an error for an unreadable image.
+fn start_sky(choice: &SkyChoice, images: &mut Assets<Image>) -> Result<OceanSky, String> {
+    Ok(match choice {
+        SkyChoice::Atmosphere => OceanSky::Atmosphere,
+        SkyChoice::Gradient => OceanSky::Equirectangular {
+            image: images.add(gradient_sky(Scene::default().sun_direction())),
+            brightness: 4000.0,
+        },
+        SkyChoice::Image(path) => OceanSky::Equirectangular {
+            image: images.add(load_sky_image(path)?),
+            brightness: 1000.0,
+        },
+    })
+}
+
+/// A clear blue sky brightening toward the horizon, with a sun disc toward `sun`.
+fn gradient_sky(sun: Vec3) -> Image {
+    equirectangular_image(512, 256, |d| {
+        let up = d.y.max(0.0);
+        let sky = Vec3::new(0.25, 0.45, 0.95).lerp(Vec3::new(0.75, 0.82, 0.92), (1.0 - up).powi(5));
+        let disc = if d.dot(sun) > 0.9995 { 2000.0 } else { 0.0 };
+        let below = if d.y < 0.0 { 0.3 } else { 1.0 };
+        sky * below + Vec3::splat(disc)
+    })
+}
+
+fn setup(
+    mut commands: Commands,
+    headless: Option<Res<Headless>>,
+    scene: Res<Scene>,
+    sky: Res<StartSky>,
+) {
+    commands.spawn(OceanSurface::default());
+    let orbit = PanOrbit {
+        focus: Vec3::new(0.0, 0.0, 0.0),
+        radius: 30.0,
+        yaw: 0.6,
+        pitch: 0.12,
+    };
+    let mut camera = commands.spawn((
+        Camera3d::default(),
+        OceanCamera,
+        sky.0.clone(),
+        Exposure {
+            ev100: scene.exposure,
+        },
+        scene.tonemapping,
+        Bloom::NATURAL,
+        orbit.transform(),
+        orbit,
+    ));
+    if let Some(headless) = headless {
+        camera.insert(RenderTarget::Image(headless.target.clone().into()));
+    }
+    commands.spawn((
+        Sun,
+        DirectionalLight {
+            illuminance: lux::RAW_SUNLIGHT,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::default().looking_to(-scene.sun_direction(), Vec3::Y),
+    ));
+}
+
+/// Orbit, pan and zoom from the mouse, touch pinch and keyboard, unless egui has the input;
+/// the eye stays above the water under it.
+#[allow(clippy::too_many_arguments)]
+fn pan_orbit_camera(
+    mut cameras: Query<(&mut PanOrbit, &mut Transform)>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    keys: Res<ButtonInput<KeyCode>>,
+    motion: Res<AccumulatedMouseMotion>,
+    scroll: Res<AccumulatedMouseScroll>,
+    mut pinch: MessageReader<PinchGesture>,
+    egui_input: Option<Res<EguiWantsInput>>,
+    time: Res<Time>,
+    mut waves: ResMut<OceanWaves>,
+) {
+    let pointer_free = egui_input
+        .as_ref()
+        .is_none_or(|e| !e.wants_any_pointer_input());
+    let keys_free = egui_input
+        .as_ref()
+        .is_none_or(|e| !e.wants_any_keyboard_input());
+    let dt = time.delta_secs();
+    let pinched: f32 = pinch.read().map(|p| p.0).sum();
+    for (mut orbit, mut transform) in &mut cameras {
+        let mut orbit_delta = Vec2::ZERO;
+        let mut pan_delta = Vec2::ZERO;
+        let mut zoom = 0.0;
+        if pointer_free {
+            if buttons.pressed(MouseButton::Left) {
+                orbit_delta += motion.delta * 0.005;
+            }
+            if buttons.pressed(MouseButton::Right) || buttons.pressed(MouseButton::Middle) {
+                pan_delta += motion.delta;
+            }
+            zoom -= match scroll.unit {
+                MouseScrollUnit::Line => scroll.delta.y * 0.1,
+                MouseScrollUnit::Pixel => scroll.delta.y * 0.002,
+            };
+            zoom -= pinched;
+        }
+        if keys_free {
+            let axis = |neg: &[KeyCode], pos: &[KeyCode]| {
+                let down = |ks: &[KeyCode]| ks.iter().any(|k| keys.pressed(*k));
+                f32::from(down(pos)) - f32::from(down(neg))
+            };
+            orbit_delta += Vec2::new(
+                axis(
+                    &[KeyCode::ArrowLeft, KeyCode::KeyA],
+                    &[KeyCode::ArrowRight, KeyCode::KeyD],
+                ),
+                axis(
+                    &[KeyCode::ArrowUp, KeyCode::KeyW],
+                    &[KeyCode::ArrowDown, KeyCode::KeyS],
+                ),
+            ) * (1.5 * dt);
+            zoom += axis(&[KeyCode::KeyQ], &[KeyCode::KeyE]) * 1.5 * dt;
+            pan_delta += Vec2::new(
+                axis(&[KeyCode::KeyJ], &[KeyCode::KeyL]),
+                axis(&[KeyCode::KeyI], &[KeyCode::KeyK]),
+            ) * (400.0 * dt);
+        }
+        orbit.yaw -= orbit_delta.x;
+        orbit.pitch = (orbit.pitch + orbit_delta.y).clamp(-0.2, 1.5);
+        orbit.radius = (orbit.radius * (1.0 + zoom).clamp(0.5, 2.0)).clamp(2.0, 20_000.0);
+        // Pan in the horizontal plane, faster when far.
+        let right = Vec3::new(orbit.yaw.cos(), 0.0, -orbit.yaw.sin());
+        let forward = Vec3::new(-orbit.yaw.sin(), 0.0, -orbit.yaw.cos());
+        let scale = orbit.radius * 0.002;
+        orbit.focus += (-pan_delta.x * right + pan_delta.y * forward) * scale;
+        let mut next = orbit.transform();
+        // Above the water: sample the sea under the eye only when it is close to it.
+        let eye = next.translation;
+        if eye.y < 40.0 {
+            let water = waves
+                .sample(DVec2::new(f64::from(eye.x), f64::from(eye.z)))
+                .height as f32;
+            let floor = water + 1.0;
+            if eye.y < floor {
+                // Raise the eye (the orbit's pitch follows, so it stays consistent).
+                let lift = floor - orbit.focus.y;
+                orbit.pitch = (lift / orbit.radius)
+                    .clamp(-1.0, 1.0)
+                    .asin()
+                    .max(orbit.pitch);
+                next = orbit.transform();
+                next.translation.y = next.translation.y.max(floor);
+            }
+        }
+        *transform = next;
+    }
+}
+
+fn quit_on_escape(
+    keys: Res<ButtonInput<KeyCode>>,
+    egui_input: Option<Res<EguiWantsInput>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let keys_free = egui_input.is_none_or(|e| !e.wants_any_keyboard_input());
+    if keys_free && keys.just_pressed(KeyCode::Escape) {
+        exit.write(AppExit::Success);
+    }
+}
+
+/// The "Scene" window.
+fn scene_window(mut contexts: EguiContexts, mut scene: ResMut<Scene>) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let mut edited = scene.clone();
+    egui::Window::new("Scene")
+        .default_open(false)
+        .anchor(egui::Align2::RIGHT_TOP, [-8.0, 8.0])
+        .show(ctx, |ui| {
+            ui.add(
+                egui::Slider::new(&mut edited.time_of_day, 4.5..=19.5)
+                    .text("time of day")
+                    .suffix(" h"),
+            );
+            ui.add(
+                egui::Slider::new(&mut edited.noon_elevation, 5.0..=90.0)
+                    .text("noon sun elevation")
+                    .suffix("°"),
+            );
+            ui.add(
+                egui::Slider::new(&mut edited.exposure, 8.0..=16.0)
+                    .text("exposure")
+                    .suffix(" EV100"),
+            );
+            egui::ComboBox::from_label("tonemapping")
+                .selected_text(format!("{:?}", edited.tonemapping))
+                .show_ui(ui, |ui| {
+                    for t in [
+                        Tonemapping::None,
+                        Tonemapping::Reinhard,
+                        Tonemapping::ReinhardLuminance,
+                        Tonemapping::AcesFitted,
+                        Tonemapping::AgX,
+                        Tonemapping::SomewhatBoringDisplayTransform,
+                        Tonemapping::TonyMcMapface,
+                        Tonemapping::BlenderFilmic,
+                        Tonemapping::KhronosPbrNeutral,
+                    ] {
+                        ui.selectable_value(&mut edited.tonemapping, t, format!("{t:?}"));
+                    }
+                });
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut edited.bloom, "bloom");
+                ui.add_enabled(
+                    edited.bloom,
+                    egui::Slider::new(&mut edited.bloom_intensity, 0.0..=1.0),
+                );
+            });
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut edited.fog, "fog");
+                ui.add_enabled(
+                    edited.fog,
+                    egui::Slider::new(&mut edited.fog_visibility, 100.0..=1.0e6)
+                        .suffix(" m")
+                        .logarithmic(true),
+                );
+            });
+        });
+    if edited != *scene {
+        *scene = edited;
+    }
+    Ok(())
+}
+
+/// Applies the scene to the sun and the cameras when it changes.
+fn apply_scene(
+    scene: Res<Scene>,
+    mut commands: Commands,
+    mut suns: Query<&mut Transform, With<Sun>>,
+    mut cameras: Query<(Entity, &mut Exposure, &mut Tonemapping), With<PanOrbit>>,
+) {
+    if !scene.is_changed() {
+        return;
+    }
+    for mut sun in &mut suns {
+        *sun = Transform::default().looking_to(-scene.sun_direction(), Vec3::Y);
+    }
+    for (entity, mut exposure, mut tonemapping) in &mut cameras {
+        exposure.ev100 = scene.exposure;
+        *tonemapping = scene.tonemapping;
+        let mut camera = commands.entity(entity);
+        if scene.bloom {
+            camera.insert(Bloom {
+                intensity: scene.bloom_intensity,
+                ..Bloom::NATURAL
+            });
+        } else {
+            camera.remove::<Bloom>();
+        }
+        if scene.fog {
+            camera.insert(DistanceFog {
+                color: Color::srgb(0.62, 0.70, 0.80),
+                falloff: FogFalloff::from_visibility(scene.fog_visibility),
+                ..default()
+            });
+        } else {
+            camera.remove::<DistanceFog>();
+        }
+    }
+}
