@@ -409,9 +409,10 @@ mod tests {
 
     #[test]
     fn the_diverging_map_runs_blue_white_red() {
-        assert_eq!(diverging(0.0), [0.10, 0.25, 0.85]);
-        assert_eq!(diverging(0.5), [1.0; 3]);
-        assert_eq!(diverging(1.0), [0.85, 0.15, 0.10]);
+        let close = |a: [f32; 3], b: [f32; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-6);
+        assert!(close(diverging(0.0), [0.10, 0.25, 0.85]));
+        assert!(close(diverging(0.5), [1.0; 3]));
+        assert!(close(diverging(1.0), [0.85, 0.15, 0.10]));
         assert_eq!(diverging(-3.0), diverging(0.0));
         // Monotone in red from the blue end to the middle, in blue from the middle to the red end.
         for i in 0..50 {
