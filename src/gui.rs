@@ -27,6 +27,7 @@ use bevy::{
     diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin},
     prelude::*,
     render::diagnostic::RenderDiagnosticsPlugin,
+    time::TimeUpdateStrategy,
 };
 use bevy_egui::{
     EguiContexts, EguiPlugin, EguiPrimaryContextPass, EguiTextureHandle,
@@ -145,6 +146,7 @@ struct PanelInputs<'w> {
     images: Option<Res<'w, OceanImages>>,
     limits: Option<Res<'w, OceanDeviceLimits>>,
     precision: Option<Res<'w, OceanTexturePrecision>>,
+    time_strategy: Option<Res<'w, TimeUpdateStrategy>>,
 }
 
 /// The panel.
@@ -296,16 +298,32 @@ fn performance(ui: &mut Ui, inputs: &PanelInputs) {
         let frame = store
             .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
             .and_then(|d| d.smoothed());
+        let manual_time = inputs
+            .time_strategy
+            .as_ref()
+            .is_some_and(|s| !matches!(**s, TimeUpdateStrategy::Automatic));
         ui.label(match (fps, frame) {
+            // A hand-stepped app (headless) advances time by a fixed step: no frame rate.
+            _ if manual_time => "frame rate: fixed time step (stepped by hand)".to_string(),
             (Some(fps), Some(ms)) => format!("{fps:.0} FPS, {ms:.2} ms per frame"),
             _ => "FPS: measuring…".into(),
         });
+        // Passes measured in the last second (the initial spectrum runs only on changes).
+        let latest = store
+            .iter()
+            .filter_map(|d| d.measurement().map(|m| m.time))
+            .max();
         let mut passes: Vec<(String, f64)> = store
             .iter()
             .filter_map(|d| {
                 let path = d.path().as_str();
                 let pass = path.strip_prefix("render/ocean/")?;
                 let pass = pass.strip_suffix("/elapsed_gpu")?;
+                let measured = d.measurement()?.time;
+                if latest.is_some_and(|latest| latest.duration_since(measured).as_secs_f64() > 1.0)
+                {
+                    return None;
+                }
                 Some((pass.to_string(), d.smoothed()?))
             })
             .collect();

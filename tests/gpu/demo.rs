@@ -9,9 +9,51 @@
 #[path = "../../examples/demo.rs"]
 mod demo_example;
 
-use bevy::prelude::UVec2;
+use bevy::prelude::*;
 use bevy_ocean::gui::OceanEguiState;
-use demo_example::{Options, SkyChoice, build_app, parse_args, run_headless};
+use bevy_ocean::settings::OceanSettings;
+use demo_example::{Options, Scene, SkyChoice, build_app, parse_args, run_headless};
+
+/// Frames in which `OceanSettings` was marked changed.
+#[derive(Resource, Default)]
+struct SettingsChanges(u32);
+
+fn count_settings_changes(settings: Res<OceanSettings>, mut changes: ResMut<SettingsChanges>) {
+    if settings.is_changed() {
+        changes.0 += 1;
+    }
+}
+
+#[test]
+fn the_sun_rises_culminates_and_sets() {
+    let at = |hour: f32| {
+        Scene {
+            time_of_day: hour,
+            ..default()
+        }
+        .sun_direction()
+    };
+    let noon = at(12.0);
+    assert!((noon.y.asin().to_degrees() - Scene::default().noon_elevation).abs() < 1e-3);
+    assert!(
+        noon.z < 0.0 && noon.x.abs() < 1e-5,
+        "noon sun due south (-Z): {noon}"
+    );
+    assert!(
+        at(6.0).y.abs() < 1e-5 && at(6.0).x > 0.99,
+        "sunrise in the east: {}",
+        at(6.0)
+    );
+    assert!(
+        at(18.0).y.abs() < 1e-5 && at(18.0).x < -0.99,
+        "sunset in the west: {}",
+        at(18.0)
+    );
+    assert!(at(5.0).y < 0.0 && at(19.0).y < 0.0);
+    for hour in [4.5, 9.0, 16.5, 19.5] {
+        assert!((at(hour).length() - 1.0).abs() < 1e-5);
+    }
+}
 
 fn args(list: &[&str]) -> Result<Options, String> {
     parse_args(list.iter().map(|s| s.to_string()))
@@ -83,7 +125,12 @@ fn run(panel: bool, name: &str) -> (image::RgbaImage, std::path::PathBuf) {
     .unwrap();
     let mut app = build_app(&options);
     app.world_mut().resource_mut::<OceanEguiState>().open = panel;
+    app.init_resource::<SettingsChanges>()
+        .add_systems(Last, count_settings_changes);
     run_headless(&mut app, &options).unwrap();
+    // An open panel does not touch the settings (the first frame sees them inserted).
+    let changes = app.world().resource::<SettingsChanges>().0;
+    assert_eq!(changes, 1, "OceanSettings changed in {changes} frames");
     let image = image::open(&path).expect("the screenshot").to_rgba8();
     (image, path)
 }
