@@ -21,6 +21,7 @@ mod resources;
 
 use bevy::{
     asset::{RenderAssetUsages, embedded_asset},
+    camera::visibility::VisibilitySystems,
     core_pipeline::schedule::camera_driver,
     image::{ImageAddressMode, ImageFilterMode, ImageSampler, ImageSamplerDescriptor},
     prelude::*,
@@ -44,6 +45,7 @@ pub use resources::{
 use crate::{
     fft::{FFT_SIZES, MAX_FFT_SIZE, workgroup_size, workgroup_storage_bytes},
     settings::{MAX_CASCADES, OceanSettings},
+    surface::OceanSurface,
 };
 
 /// Precision of the simulation's output textures.
@@ -136,6 +138,63 @@ pub struct ExtractedOcean {
     /// Incremented whenever settings or images change; prepare systems redo their work only
     /// then.
     pub revision: u64,
+    /// Run the simulation this frame ([`OceanDemand`]).
+    pub simulate: bool,
+}
+
+/// When the GPU simulation runs.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Default)]
+pub enum OceanUpdatePolicy {
+    /// While some [`OceanSurface`] is visible to an active camera, or when the app has no
+    /// `OceanSurface` at all (it reads [`OceanImages`] itself, as the bake example does). The
+    /// default: an ocean nobody sees costs no GPU time, and when it is seen again it shows the
+    /// exact sea of that time (the waves are a function of time; foam advances by the whole
+    /// time elapsed).
+    #[default]
+    WhenVisible,
+    /// Every frame, seen or not.
+    Always,
+}
+
+/// Whether the simulation runs this frame, decided in `PostUpdate` after Bevy's visibility
+/// checks from [`OceanUpdatePolicy`].
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Resource)]
+pub struct OceanDemand {
+    /// Run the GPU passes this frame.
+    pub simulate: bool,
+}
+
+impl Default for OceanDemand {
+    fn default() -> Self {
+        Self { simulate: true }
+    }
+}
+
+/// What the simulation's pass system recorded in the last frame (render world), for tests and
+/// GUIs.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OceanFrameStats {
+    /// Compute passes recorded.
+    pub passes: u32,
+    /// Dispatches recorded.
+    pub dispatches: u32,
+}
+
+/// Decides [`OceanDemand`] from the policy and the surfaces' visibility.
+pub fn decide_ocean_demand(
+    policy: Option<Res<OceanUpdatePolicy>>,
+    surfaces: Query<&ViewVisibility, With<OceanSurface>>,
+    mut demand: ResMut<OceanDemand>,
+) {
+    let simulate = match policy.as_deref().copied().unwrap_or_default() {
+        OceanUpdatePolicy::Always => true,
+        OceanUpdatePolicy::WhenVisible => surfaces.is_empty() || surfaces.iter().any(|v| v.get()),
+    };
+    if demand.simulate != simulate {
+        demand.simulate = simulate;
+    }
 }
 
 /// Runs the wave simulation on the GPU. Added by [`crate::OceanPlugin`].
@@ -154,6 +213,9 @@ impl Plugin for OceanSimulationPlugin {
 
         app.init_resource::<OceanSettings>()
             .init_resource::<OceanClock>()
+            .init_resource::<OceanDemand>()
+            .register_type::<OceanUpdatePolicy>()
+            .register_type::<OceanDemand>()
             .register_type::<OceanSettings>()
             .register_type::<OceanClock>()
             .register_type::<OceanImages>()
@@ -168,6 +230,10 @@ impl Plugin for OceanSimulationPlugin {
                 )
                     .chain()
                     .in_set(OceanSystems::Simulate),
+            )
+            .add_systems(
+                PostUpdate,
+                decide_ocean_demand.after(VisibilitySystems::CheckVisibility),
             );
 
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
@@ -245,6 +311,7 @@ impl OceanSimulationPlugin {
         render_app
             .insert_resource(limits)
             .insert_resource(precision)
+            .init_resource::<OceanFrameStats>()
             .init_gpu_resource::<resources::OceanPipelines>()
             .init_resource::<SpecializedComputePipelines<resources::OceanPipelines>>()
             .add_systems(
@@ -479,7 +546,9 @@ pub fn extract_ocean(
     clock: Extract<Res<OceanClock>>,
     images: Extract<Option<Res<OceanImages>>>,
     limits: Extract<Option<Res<OceanDeviceLimits>>>,
+    demand: Extract<Option<Res<OceanDemand>>>,
 ) {
+    let simulate = demand.as_ref().is_none_or(|d| d.simulate);
     let Some(images) = images.as_ref() else {
         return;
     };
@@ -496,10 +565,14 @@ pub fn extract_ocean(
             clock: **clock,
             images: (**images).clone(),
             revision,
+            simulate,
         }
     };
     match extracted {
-        Some(mut extracted) if !changed => extracted.clock = **clock,
+        Some(mut extracted) if !changed => {
+            extracted.clock = **clock;
+            extracted.simulate = simulate;
+        }
         Some(mut extracted) => {
             let revision = extracted.revision + 1;
             *extracted = fresh(revision);

@@ -4,12 +4,38 @@ use bevy::{
     prelude::*,
     render::{
         diagnostic::RecordDiagnostics,
-        render_resource::{ComputePass, ComputePassDescriptor, PipelineCache},
+        render_resource::{
+            BindGroup, ComputePass, ComputePassDescriptor, ComputePipeline, PipelineCache,
+        },
         renderer::RenderContext,
     },
 };
 
-use super::resources::{OceanBindGroups, OceanBuffers, OceanPipelineIds, TEXEL_WORKGROUP_SIZE};
+use super::{
+    OceanFrameStats,
+    resources::{OceanBindGroups, OceanBuffers, OceanPipelineIds, TEXEL_WORKGROUP_SIZE},
+};
+
+/// A compute pass that counts its dispatches (for [`OceanFrameStats`]).
+struct Dispatcher<'a, 'b> {
+    pass: &'a mut ComputePass<'b>,
+    dispatches: u32,
+}
+
+impl Dispatcher<'_, '_> {
+    fn set_pipeline(&mut self, pipeline: &ComputePipeline) {
+        self.pass.set_pipeline(pipeline);
+    }
+
+    fn set_bind_group(&mut self, index: u32, group: &BindGroup, offsets: &[u32]) {
+        self.pass.set_bind_group(index, group, offsets);
+    }
+
+    fn dispatch_workgroups(&mut self, x: u32, y: u32, z: u32) {
+        self.pass.dispatch_workgroups(x, y, z);
+        self.dispatches += 1;
+    }
+}
 
 /// Initial spectrum (when pending), FFT rows, FFT columns, assembly and mips: one compute pass
 /// each, in this order (wgpu synchronises their storage dependencies).
@@ -19,10 +45,16 @@ pub fn ocean_simulation(
     buffers: Option<Res<OceanBuffers>>,
     bind_groups: Option<Res<OceanBindGroups>>,
     cache: Res<PipelineCache>,
+    mut stats: ResMut<OceanFrameStats>,
 ) {
+    *stats = OceanFrameStats::default();
     let (Some(ids), Some(buffers), Some(bind_groups)) = (ids, buffers, bind_groups) else {
         return;
     };
+    // Nobody sees the ocean (`OceanDemand`): no work this frame.
+    if !buffers.simulate {
+        return;
+    }
     if ids.fft_size != buffers.fft_size || bind_groups.fft_size != buffers.fft_size {
         return;
     }
@@ -48,13 +80,20 @@ pub fn ocean_simulation(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let encoder = ctx.command_encoder();
-    let mut stage = |name: &'static str, record: &mut dyn FnMut(&mut ComputePass)| {
+    let stats = &mut *stats;
+    let mut stage = |name: &'static str, record: &mut dyn FnMut(&mut Dispatcher)| {
         let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
             label: Some(name),
             timestamp_writes: None,
         });
         let span = diagnostics.pass_span(&mut pass, name);
-        record(&mut pass);
+        let mut dispatcher = Dispatcher {
+            pass: &mut pass,
+            dispatches: 0,
+        };
+        record(&mut dispatcher);
+        stats.passes += 1;
+        stats.dispatches += dispatcher.dispatches;
         span.end(&mut pass);
     };
 

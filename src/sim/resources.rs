@@ -486,6 +486,11 @@ pub struct OceanBuffers {
     pub spectrum_pending: bool,
     /// Run the initial-spectrum pass this frame.
     pub run_initial_spectrum: bool,
+    /// Run the simulation this frame ([`super::OceanDemand`]).
+    pub simulate: bool,
+    /// Simulated time of the last step that ran, s: the next step's foam advances from it, so
+    /// a paused simulation resumes with the foam of the elapsed time.
+    pub last_step: Option<f64>,
     last_params: Option<GpuOceanSpectrumParams>,
     last_frequency_key: Option<FrequencyKey>,
     settings_revision: Option<u64>,
@@ -599,6 +604,8 @@ impl OceanBuffers {
             radix2: None,
             spectrum_pending: true,
             run_initial_spectrum: false,
+            simulate: true,
+            last_step: None,
             last_params: None,
             last_frequency_key: None,
             settings_revision: None,
@@ -649,12 +656,18 @@ pub fn prepare_ocean_buffers(
         }
     };
 
-    buffers.frame.set(GpuOceanFrame::new(
-        settings,
-        ocean.clock.seconds,
-        ocean.clock.delta,
-    ));
-    buffers.frame.write_buffer(&device, &queue);
+    buffers.simulate = ocean.simulate;
+    if ocean.simulate {
+        // After skipped frames the step spans all the time since the last one that ran.
+        let delta = buffers
+            .last_step
+            .map_or(ocean.clock.delta, |last| ocean.clock.seconds - last);
+        buffers
+            .frame
+            .set(GpuOceanFrame::new(settings, ocean.clock.seconds, delta));
+        buffers.frame.write_buffer(&device, &queue);
+        buffers.last_step = Some(ocean.clock.seconds);
+    }
 
     // Decided once the bind groups exist (`prepare_ocean_bind_groups`).
     buffers.run_initial_spectrum = false;
@@ -812,7 +825,9 @@ pub fn prepare_ocean_bind_groups(
     }
 
     let algorithm = ocean.settings.fft_algorithm;
-    if ids.is_some_and(|ids| ids.fft_size == buffers.fft_size && ids.ready(&cache, algorithm)) {
+    if buffers.simulate
+        && ids.is_some_and(|ids| ids.fft_size == buffers.fft_size && ids.ready(&cache, algorithm))
+    {
         let buffers = buffers.into_inner();
         buffers.run_initial_spectrum = buffers.spectrum_pending;
         buffers.spectrum_pending = false;

@@ -636,3 +636,52 @@ fn gallery() {
         }
     }
 }
+
+#[test]
+fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
+    use crate::simulation::{REFERENCE_TOLERANCE, compare_with_reference, read};
+    use bevy_ocean::sim::{OceanDemand, OceanFrameStats, OceanUpdatePolicy};
+
+    let mut scene = Scene::default();
+    scene.settings.time_scale = 1.0;
+    let settings = scene.settings.clone();
+    let mut rendered = render(scene);
+    let app = &mut rendered.app;
+    let stats = |app: &GpuApp| *app.render_world().resource::<OceanFrameStats>();
+    let seen = stats(app);
+    assert!(seen.passes >= 4 && seen.dispatches >= 4, "{seen:?}");
+
+    // Hidden: the surface is in no view, the passes stop, the clock runs on.
+    let surface = app
+        .app
+        .world_mut()
+        .query_filtered::<Entity, With<OceanSurface>>()
+        .single(app.app.world())
+        .unwrap();
+    app.app
+        .world_mut()
+        .entity_mut(surface)
+        .insert(Visibility::Hidden);
+    let before = app.app.world().resource::<OceanClock>().seconds;
+    app.step(3);
+    assert!(!app.app.world().resource::<OceanDemand>().simulate);
+    assert_eq!(stats(app), OceanFrameStats::default(), "work while unseen");
+    assert!(app.app.world().resource::<OceanClock>().seconds > before + 0.02);
+
+    // `Always` overrides.
+    app.app.insert_resource(OceanUpdatePolicy::Always);
+    app.step(1);
+    assert!(stats(app).dispatches >= 4);
+    app.app.insert_resource(OceanUpdatePolicy::WhenVisible);
+    app.step(1);
+    assert_eq!(stats(app).dispatches, 0);
+
+    // Seen again: the sea of the current time, exactly.
+    app.app
+        .world_mut()
+        .entity_mut(surface)
+        .insert(Visibility::Inherited);
+    app.step(1);
+    assert_eq!(stats(app), seen);
+    compare_with_reference(&read(app), &settings, REFERENCE_TOLERANCE);
+}

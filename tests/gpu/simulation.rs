@@ -81,14 +81,14 @@ fn relative_l2(gpu: &[f32], reference: &[f64], scale: f64) -> f64 {
     (err / norm).sqrt()
 }
 
-struct Readback {
+pub(crate) struct Readback {
     displacement: TextureData,
     derivatives: TextureData,
     foam: TextureData,
     time: f64,
 }
 
-fn read(app: &GpuApp) -> Readback {
+pub(crate) fn read(app: &GpuApp) -> Readback {
     let images = app.app.world().resource::<OceanImages>().clone();
     Readback {
         displacement: app.read_texture(&images.displacement),
@@ -100,7 +100,11 @@ fn read(app: &GpuApp) -> Readback {
 
 /// Every channel of every texture of every cascade within `tolerance` (relative L2) of the
 /// reference; returns the worst error.
-fn compare_with_reference(readback: &Readback, settings: &OceanSettings, tolerance: f64) -> f64 {
+pub(crate) fn compare_with_reference(
+    readback: &Readback,
+    settings: &OceanSettings,
+    tolerance: f64,
+) -> f64 {
     let lambda = f64::from(settings.choppiness);
     let reference = reference_fields(settings, readback.time);
     let mut worst: f64 = 0.0;
@@ -181,7 +185,7 @@ fn compare_with_reference(readback: &Readback, settings: &OceanSettings, toleran
 
 /// Full precision (rgba32float): f32 spectrum, f32 FFT with f64 twiddles, exact integer
 /// phases. Measured on lavapipe: 3e-6.
-const REFERENCE_TOLERANCE: f64 = 1e-5;
+pub(crate) const REFERENCE_TOLERANCE: f64 = 1e-5;
 /// Half precision (rgba16float): the 11-bit mantissa (ε/2 = 2.4e-4) dominates. Measured: 4.4e-4.
 const HALF_TOLERANCE: f64 = 1e-3;
 
