@@ -7,7 +7,8 @@
 //! I/J/K/L pan; Esc quits; F1 hides the panel.
 //!
 //! `cargo run --release --example demo -- --frames 120 --screenshot demo.png [--size 1280x720]
-//! [--preset storm]` renders 120 frames headless, panel included, and writes the last one.
+//! [--preset storm] [--sky atmosphere|gradient|PATH] [--quality low|medium|high|ultra]
+//! [--budget MS]` renders 120 frames headless, panel included, and writes the last one.
 
 #[path = "support/headless.rs"]
 mod headless;
@@ -41,7 +42,7 @@ use bevy_ocean::{
 };
 
 /// The command line.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Options {
     /// Frames to render headless (None: open a window).
     pub frames: Option<u32>,
@@ -53,6 +54,8 @@ pub struct Options {
     pub preset: Option<String>,
     /// The sky.
     pub sky: SkyChoice,
+    /// A quality level, or automatic quality within a GPU budget (`--quality`, `--budget`).
+    pub quality: Option<OceanQualityController>,
 }
 
 /// The sky the demo starts with (`--sky`).
@@ -74,6 +77,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
         size: UVec2::new(1280, 720),
         preset: None,
         sky: SkyChoice::Atmosphere,
+        quality: None,
     };
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
@@ -110,6 +114,39 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
                 }
                 options.preset = Some(v);
             }
+            "--quality" => {
+                let v = value("--quality")?;
+                let level = OceanQuality::ALL
+                    .into_iter()
+                    .find(|l| format!("{l:?}").eq_ignore_ascii_case(&v))
+                    .ok_or(format!(
+                        "--quality {v}: expected low, medium, high or ultra"
+                    ))?;
+                let budget = options
+                    .quality
+                    .as_ref()
+                    .filter(|q| q.enabled)
+                    .map(|q| q.budget_ms);
+                options.quality = Some(match budget {
+                    Some(budget) => OceanQualityController::automatic(level, budget),
+                    None => OceanQualityController::fixed(level),
+                });
+            }
+            "--budget" => {
+                let v = value("--budget")?;
+                let budget: f32 = v
+                    .parse()
+                    .ok()
+                    .filter(|b: &f32| (0.01..=100.0).contains(b))
+                    .ok_or(format!(
+                        "--budget {v}: expected milliseconds in [0.01, 100]"
+                    ))?;
+                let level = options
+                    .quality
+                    .as_ref()
+                    .map_or(OceanQuality::High, |q| q.level);
+                options.quality = Some(OceanQualityController::automatic(level, budget));
+            }
             "--sky" => {
                 options.sky = match value("--sky")?.as_str() {
                     "atmosphere" => SkyChoice::Atmosphere,
@@ -129,7 +166,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
             other => {
                 return Err(format!(
                     "unknown argument {other} (use --frames N --screenshot PATH --size WxH \
-                     --preset NAME --sky atmosphere|gradient|PATH)"
+                     --preset NAME --sky atmosphere|gradient|PATH --quality LEVEL --budget MS)"
                 ));
             }
         }
@@ -214,6 +251,9 @@ pub fn build_app(options: &Options) -> App {
         error!("demo: {e}; using the atmosphere");
         OceanSky::Atmosphere
     });
+    if let Some(quality) = &options.quality {
+        app.insert_resource(quality.clone());
+    }
     app.insert_resource(settings)
         .insert_resource(StartSky(sky))
         .add_plugins((OceanPlugin, OceanEguiPlugin))
@@ -228,8 +268,33 @@ pub fn build_app(options: &Options) -> App {
 /// Runs the frames and writes the last one as a PNG.
 pub fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
     headless::finish(app);
-    for _ in 0..options.frames.unwrap_or(120) {
+    let frames = options.frames.unwrap_or(120);
+    let start = std::time::Instant::now();
+    let mut timed_from = None;
+    for frame in 0..frames {
+        // The first half warms up (pipelines, environment maps); the second half is timed.
+        if frame == frames / 2 {
+            timed_from = Some((std::time::Instant::now(), frame));
+        }
         app.update();
+    }
+    if let Some((from, frame)) = timed_from {
+        let per_frame = from.elapsed().as_secs_f64() * 1e3 / f64::from(frames - frame);
+        let gpu = app
+            .world()
+            .get_resource::<bevy::diagnostic::DiagnosticsStore>()
+            .and_then(bevy_ocean::quality::ocean_gpu_time_ms);
+        let settings = app.world().resource::<OceanSettings>();
+        println!(
+            "{} frames in {:.1} s; last {} frames {per_frame:.2} ms each (wall, CPU+GPU, no \
+             vsync); ocean GPU time {}; N = {}, {} cascade(s)",
+            frames,
+            start.elapsed().as_secs_f64(),
+            frames - frame,
+            gpu.map_or("not measured".into(), |ms| format!("{:.1} µs", ms * 1e3)),
+            settings.fft_size,
+            settings.cascades.len(),
+        );
     }
     let target = app.world().resource::<Headless>().target.clone();
     let data = read_texture(app.sub_app(RenderApp).world(), &target, 0)?;

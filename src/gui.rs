@@ -13,6 +13,8 @@
 //!   settings as RON files.
 //! - Every field of [`OceanSettings`] (wind and waves, simulation, cascades on/off, foam) and of
 //!   [`OceanMaterial`] (sliders with input boxes and units, checkboxes, colour pickers).
+//! - **Quality**: the level ([`OceanQuality`]), and the automatic controller with its GPU-time
+//!   budget ([`OceanQualityController`]).
 //! - **Sky**: Bevy's atmosphere or an EXR/HDR image loaded from a path at run time.
 //! - **Debug**: the material's debug views, and any output texture of any cascade or its
 //!   initial spectrum ([`crate::debug_texture`]) drawn in the panel.
@@ -38,6 +40,7 @@ use crate::{
     debug_texture::{OceanDebugSource, OceanDebugTexture, OceanDebugTexturePlugin},
     fft::FFT_SIZES,
     material::{OceanDebugView, OceanMaterial, OceanSpecularModel},
+    quality::{OceanQuality, OceanQualityController, ocean_gpu_time_ms},
     settings::{
         MAX_CASCADES, OceanCascade, OceanDepth, OceanFftAlgorithm, OceanSeaState, OceanSettings,
         PRESETS,
@@ -160,6 +163,8 @@ fn ocean_panel(
     mut skies: Query<&mut OceanSky>,
     mut image_assets: ResMut<Assets<Image>>,
     mut debug: ResMut<OceanDebugTexture>,
+    mut quality: Option<ResMut<OceanQualityController>>,
+    mut commands: Commands,
     inputs: PanelInputs,
 ) -> Result {
     if !state.open {
@@ -200,6 +205,7 @@ fn ocean_panel(
             sea_state(ui, &mut state, &edited);
             presets(ui, &mut state, &mut edited);
             wind_and_waves(ui, &mut edited);
+            quality_panel(ui, quality.as_deref_mut(), &mut commands, &inputs);
             simulation(ui, &mut state, &mut edited, &inputs);
             foam(ui, &mut edited);
             if let Some(material) = edited_material.as_mut() {
@@ -620,6 +626,54 @@ fn simulation(
                 "texture precision: {:?} (chosen at start-up)",
                 **precision
             ));
+        }
+    });
+}
+
+/// Quality levels and the GPU-time budget ([`OceanQualityController`]).
+fn quality_panel(
+    ui: &mut Ui,
+    controller: Option<&mut OceanQualityController>,
+    commands: &mut Commands,
+    inputs: &PanelInputs,
+) {
+    section(ui, "Quality", false, |ui| {
+        let Some(controller) = controller else {
+            if ui
+                .button("use quality levels (sets N and the cascade count)")
+                .clicked()
+            {
+                commands.insert_resource(OceanQualityController::fixed(OceanQuality::High));
+            }
+            return;
+        };
+        let mut edited = controller.clone();
+        ui.horizontal(|ui| {
+            for level in OceanQuality::ALL {
+                ui.selectable_value(&mut edited.level, level, format!("{level:?}"));
+            }
+        });
+        ui.checkbox(&mut edited.enabled, "automatic, within a GPU budget");
+        if edited.enabled {
+            log_slider(ui, "budget", &mut edited.budget_ms, (0.01, 100.0), " ms");
+            match ocean_gpu_time_ms(&inputs.diagnostics) {
+                Some(ms) => ui.label(format!("ocean GPU time now: {ms:.3} ms")),
+                None => ui.label(
+                    RichText::new("no GPU timings on this adapter: the level stays put").weak(),
+                ),
+            };
+        }
+        if let Some(why) = &controller.last_decision {
+            ui.label(RichText::new(format!("last decision: {why}")).weak());
+        }
+        if ui.button("stop using quality levels").clicked() {
+            commands.remove_resource::<OceanQualityController>();
+        }
+        if edited.level != controller.level
+            || edited.enabled != controller.enabled
+            || edited.budget_ms != controller.budget_ms
+        {
+            *controller = edited;
         }
     });
 }

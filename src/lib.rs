@@ -48,6 +48,7 @@ pub mod fft;
 #[cfg(feature = "egui")]
 pub mod gui;
 pub mod material;
+pub mod quality;
 pub mod query;
 pub mod readback;
 pub mod reference;
@@ -65,6 +66,7 @@ pub mod prelude {
     #[cfg(feature = "egui")]
     pub use crate::gui::OceanEguiPlugin;
     pub use crate::material::{OceanDebugView, OceanMaterial, OceanSpecularModel};
+    pub use crate::quality::{OceanQuality, OceanQualityController};
     pub use crate::query::{OceanWaterSample, OceanWaves};
     pub use crate::settings::{
         OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFoamSettings, OceanSettings,
@@ -86,6 +88,7 @@ impl Plugin for OceanPlugin {
             surface::OceanSurfacePlugin,
             sky::OceanSkyPlugin,
             query::OceanWavesPlugin,
+            quality::OceanQualityPlugin,
         ));
     }
 }

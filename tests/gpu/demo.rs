@@ -83,6 +83,8 @@ fn bad_arguments_give_one_line_errors() {
         ),
         (&["--screenshot"], "--screenshot needs a value"),
         (&["--bogus"], "unknown argument --bogus"),
+        (&["--quality", "insane"], "--quality insane: expected low"),
+        (&["--budget", "0"], "--budget 0: expected milliseconds"),
     ] {
         let error = args(list)
             .err()
@@ -103,6 +105,14 @@ fn bad_arguments_give_one_line_errors() {
     assert_eq!(options.size, UVec2::new(640, 360));
     assert_eq!(options.preset.as_deref(), Some("storm"));
     assert_eq!(args(&[]).unwrap().sky, SkyChoice::Atmosphere);
+    let quality = args(&["--quality", "low", "--budget", "0.3"])
+        .unwrap()
+        .quality
+        .unwrap();
+    assert!(quality.enabled && quality.budget_ms == 0.3);
+    assert_eq!(quality.level, bevy_ocean::quality::OceanQuality::Low);
+    let fixed = args(&["--quality", "Ultra"]).unwrap().quality.unwrap();
+    assert!(!fixed.enabled);
 }
 
 /// Runs the demo headless; returns the screenshot's RGBA8 pixels.

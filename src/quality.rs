@@ -1,0 +1,428 @@
+//! Quality levels, and an automatic controller that keeps the ocean's GPU time under a budget.
+//!
+//! Takes an [`OceanQuality`] level (or an [`OceanQualityController`] with a budget in
+//! milliseconds and the GPU time of the ocean's passes from Bevy's render diagnostics) and
+//! produces the FFT size and cascade count of [`OceanSettings`]: the level owns those two
+//! fields, every other setting stays the user's.
+//!
+//! The controller lowers the level when the smoothed GPU time stays above the budget for
+//! [`OceanQualityController::patience`] seconds, and raises it only when the time predicted for
+//! the next level (the measured time scaled by the ratio of N² log₂N × cascades) stays below
+//! [`OceanQualityController::headroom`] × budget; a level it had to leave for being over budget
+//! is never tried again until the budget changes, so it cannot oscillate between two levels.
+//! Every decision is logged.
+
+use bevy::{diagnostic::DiagnosticsStore, prelude::*};
+
+use crate::settings::{OceanCascade, OceanSettings};
+
+/// Quality levels of the simulation: the FFT size and the most cascades.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Reflect)]
+pub enum OceanQuality {
+    /// 64² texels, 2 cascades: low-end and integrated GPUs.
+    Low,
+    /// 128², 3 cascades.
+    Medium,
+    /// 256², 3 cascades (the default settings).
+    #[default]
+    High,
+    /// 512², 4 cascades.
+    Ultra,
+}
+
+impl OceanQuality {
+    /// Every level, lowest first.
+    pub const ALL: [Self; 4] = [Self::Low, Self::Medium, Self::High, Self::Ultra];
+
+    /// FFT size N of the level.
+    pub fn fft_size(self) -> u32 {
+        match self {
+            Self::Low => 64,
+            Self::Medium => 128,
+            Self::High => 256,
+            Self::Ultra => 512,
+        }
+    }
+
+    /// Most cascades of the level.
+    pub fn max_cascades(self) -> usize {
+        match self {
+            Self::Low => 2,
+            Self::Medium | Self::High => 3,
+            Self::Ultra => 4,
+        }
+    }
+
+    /// The relative GPU cost of the level with `cascades` cascades: N² log₂N per cascade (the
+    /// FFT's work; the per-texel passes scale with N² and are in the same proportion).
+    pub fn relative_cost(self, cascades: usize) -> f64 {
+        let n = f64::from(self.fft_size());
+        n * n * n.log2() * cascades.min(self.max_cascades()).max(1) as f64
+    }
+
+    /// The level below, if any.
+    pub fn lower(self) -> Option<Self> {
+        Self::ALL.get((self as usize).checked_sub(1)?).copied()
+    }
+
+    /// The level above, if any.
+    pub fn higher(self) -> Option<Self> {
+        Self::ALL.get(self as usize + 1).copied()
+    }
+
+    /// Writes the level into `settings`: the FFT size, and at most [`Self::max_cascades`]
+    /// cascades (the shortest tiles are dropped first: they hold the finest detail). `full` is
+    /// the user's own cascade list, restored as far as the level allows.
+    pub fn apply(self, settings: &mut OceanSettings, full: &[OceanCascade]) {
+        settings.fft_size = self.fft_size();
+        let keep = full.len().min(self.max_cascades()).max(1);
+        settings.cascades = full[..keep].to_vec();
+    }
+}
+
+/// Picks the quality level. Insert it to use quality levels (with `enabled: false` the level is
+/// fixed at `level`); [`crate::OceanPlugin`] applies it.
+#[derive(Resource, Clone, Debug, Reflect)]
+#[reflect(Resource)]
+pub struct OceanQualityController {
+    /// Adjust the level automatically to the budget. Default true.
+    pub enabled: bool,
+    /// The level in use (the starting level when `enabled`). Default [`OceanQuality::High`].
+    pub level: OceanQuality,
+    /// GPU time the ocean's simulation may take per frame, ms, in [0.01, 100]. Default 0.5.
+    pub budget_ms: f32,
+    /// Seconds over budget before a step down, in [0.1, 60]. Default 1.
+    pub patience: f32,
+    /// A step up needs the next level's predicted time below this share of the budget, in
+    /// [0.1, 0.95]. Default 0.6.
+    pub headroom: f32,
+    /// Seconds after a change before the next decision (new pipelines, warm-up), in [0, 60].
+    /// Default 2.
+    pub settle: f32,
+    /// The last decision, for GUIs and logs.
+    pub last_decision: Option<String>,
+    ceiling: Option<OceanQuality>,
+    over_since: Option<f64>,
+    under_since: Option<f64>,
+    changed_at: f64,
+    budget_of_ceiling: f32,
+}
+
+impl Default for OceanQualityController {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            level: OceanQuality::High,
+            budget_ms: 0.5,
+            patience: 1.0,
+            headroom: 0.6,
+            settle: 2.0,
+            last_decision: None,
+            ceiling: None,
+            over_since: None,
+            under_since: None,
+            changed_at: f64::NEG_INFINITY,
+            budget_of_ceiling: f32::NAN,
+        }
+    }
+}
+
+impl OceanQualityController {
+    /// A controller fixed at `level` (no automatic changes).
+    pub fn fixed(level: OceanQuality) -> Self {
+        Self {
+            enabled: false,
+            level,
+            ..default()
+        }
+    }
+
+    /// An automatic controller starting at `level` within `budget_ms` of GPU time per frame.
+    pub fn automatic(level: OceanQuality, budget_ms: f32) -> Self {
+        Self {
+            enabled: true,
+            level,
+            budget_ms,
+            ..default()
+        }
+    }
+
+    fn sanitise(&mut self) {
+        let fix = |v: &mut f32, lo: f32, hi: f32, default: f32, name: &str| {
+            if !(v.is_finite() && (lo..=hi).contains(v)) {
+                let fixed = if v.is_finite() {
+                    v.clamp(lo, hi)
+                } else {
+                    default
+                };
+                warn!(
+                    "bevy_ocean: OceanQualityController.{name} = {v} is outside [{lo}, {hi}]; using {fixed}"
+                );
+                *v = fixed;
+            }
+        };
+        let d = Self::default();
+        fix(&mut self.budget_ms, 0.01, 100.0, d.budget_ms, "budget_ms");
+        fix(&mut self.patience, 0.1, 60.0, d.patience, "patience");
+        fix(&mut self.headroom, 0.1, 0.95, d.headroom, "headroom");
+        fix(&mut self.settle, 0.0, 60.0, d.settle, "settle");
+    }
+
+    /// One decision from the smoothed GPU time `gpu_ms` of the level in use (None: not
+    /// measured) at time `now` (s), with `cascades` cascades configured; returns the new level
+    /// when it changes.
+    pub fn decide(
+        &mut self,
+        gpu_ms: Option<f64>,
+        now: f64,
+        cascades: usize,
+    ) -> Option<OceanQuality> {
+        self.sanitise();
+        if !self.enabled {
+            return None;
+        }
+        if self.budget_ms != self.budget_of_ceiling {
+            // A new budget: every level may be tried again.
+            self.ceiling = None;
+            self.budget_of_ceiling = self.budget_ms;
+        }
+        let gpu_ms = gpu_ms.filter(|t| t.is_finite() && *t >= 0.0)?;
+        if now - self.changed_at < f64::from(self.settle) {
+            return None;
+        }
+        let budget = f64::from(self.budget_ms);
+        let level = self.level;
+        if gpu_ms > budget {
+            self.under_since = None;
+            let since = *self.over_since.get_or_insert(now);
+            if now - since >= f64::from(self.patience)
+                && let Some(lower) = level.lower()
+            {
+                self.ceiling = Some(lower);
+                return Some(self.change(
+                    lower,
+                    now,
+                    format!(
+                        "{gpu_ms:.3} ms > budget {budget:.3} ms at {level:?}: down to {lower:?}"
+                    ),
+                ));
+            }
+            return None;
+        }
+        self.over_since = None;
+        let higher = level
+            .higher()
+            .filter(|h| self.ceiling.is_none_or(|c| *h <= c))?;
+        let predicted = gpu_ms * higher.relative_cost(cascades) / level.relative_cost(cascades);
+        if predicted >= f64::from(self.headroom) * budget {
+            self.under_since = None;
+            return None;
+        }
+        let since = *self.under_since.get_or_insert(now);
+        if now - since < f64::from(self.patience) {
+            return None;
+        }
+        Some(self.change(
+            higher,
+            now,
+            format!(
+                "{gpu_ms:.3} ms at {level:?}, {higher:?} predicted {predicted:.3} ms < {:.0} % of \
+                 {budget:.3} ms: up to {higher:?}",
+                self.headroom * 100.0
+            ),
+        ))
+    }
+
+    fn change(&mut self, to: OceanQuality, now: f64, why: String) -> OceanQuality {
+        info!("bevy_ocean quality: {why}");
+        self.level = to;
+        self.changed_at = now;
+        self.over_since = None;
+        self.under_since = None;
+        self.last_decision = Some(why);
+        to
+    }
+}
+
+/// Applies [`OceanQualityController`] to the settings. Added by [`crate::OceanPlugin`].
+pub struct OceanQualityPlugin;
+
+impl Plugin for OceanQualityPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<OceanQualityController>().add_systems(
+            PostUpdate,
+            apply_ocean_quality.before(crate::sim::OceanSystems::Simulate),
+        );
+    }
+}
+
+/// The user's cascades before a quality level trimmed them, and the list last written.
+#[derive(Default)]
+struct UserCascades {
+    user: Vec<OceanCascade>,
+    applied: Option<Vec<OceanCascade>>,
+}
+
+/// The ocean passes' GPU time this frame, ms (sum of their smoothed `elapsed_gpu`).
+pub fn ocean_gpu_time_ms(store: &DiagnosticsStore) -> Option<f64> {
+    let mut total = None;
+    for d in store.iter() {
+        let path = d.path().as_str();
+        if path.starts_with("render/ocean/")
+            && path.ends_with("/elapsed_gpu")
+            && !path.contains("initial_spectrum")
+            && let Some(v) = d.smoothed()
+        {
+            *total.get_or_insert(0.0) += v;
+        }
+    }
+    total
+}
+
+fn apply_ocean_quality(
+    controller: Option<ResMut<OceanQualityController>>,
+    mut settings: ResMut<OceanSettings>,
+    diagnostics: Option<Res<DiagnosticsStore>>,
+    time: Res<Time<Real>>,
+    mut user: Local<UserCascades>,
+) {
+    let Some(mut controller) = controller else {
+        return;
+    };
+    // Cascades that differ from the ones last written are the user's: remember them all, so a
+    // higher level restores those a lower one dropped.
+    if user.applied.as_ref() != Some(&settings.cascades) {
+        user.user = settings.cascades.clone();
+    }
+    let measured = diagnostics.as_deref().and_then(ocean_gpu_time_ms);
+    let cascades = user.user.len();
+    controller.decide(measured, time.elapsed_secs_f64(), cascades);
+    let mut wanted = settings.clone();
+    controller.level.apply(&mut wanted, &user.user);
+    user.applied = Some(wanted.cascades.clone());
+    if wanted.fft_size != settings.fft_size || wanted.cascades != settings.cascades {
+        *settings = wanted;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A GPU whose ocean costs `per_unit` ms per unit of relative cost, with ±10 % noise.
+    fn run(
+        controller: &mut OceanQualityController,
+        per_unit: f64,
+        seconds: f64,
+    ) -> Vec<OceanQuality> {
+        let mut levels = Vec::new();
+        let mut t = 0.0;
+        let mut noise = 0.37f64;
+        while t < seconds {
+            noise = (noise * 3.9 * (1.0 - noise)).clamp(0.01, 0.99);
+            let cost = controller.level.relative_cost(3) * per_unit * (0.9 + 0.2 * noise);
+            controller.decide(Some(cost), t, 3);
+            levels.push(controller.level);
+            t += 1.0 / 60.0;
+        }
+        levels
+    }
+
+    #[test]
+    fn levels_scale_the_grid_and_keep_the_longest_tiles() {
+        let full: Vec<OceanCascade> = [2000.0, 300.0, 50.0, 8.0]
+            .map(|tile_length| OceanCascade { tile_length })
+            .to_vec();
+        let mut s = OceanSettings::default();
+        OceanQuality::Low.apply(&mut s, &full);
+        assert_eq!((s.fft_size, s.cascades.len()), (64, 2));
+        assert_eq!(s.cascades[0].tile_length, 2000.0);
+        OceanQuality::Ultra.apply(&mut s, &full);
+        assert_eq!((s.fft_size, s.cascades.len()), (512, 4));
+        assert!(s.validate().is_empty());
+        let costs: Vec<f64> = OceanQuality::ALL
+            .iter()
+            .map(|q| q.relative_cost(4))
+            .collect();
+        assert!(costs.windows(2).all(|w| w[0] < w[1]), "{costs:?}");
+        assert_eq!(OceanQuality::Low.lower(), None);
+        assert_eq!(OceanQuality::Ultra.higher(), None);
+    }
+
+    #[test]
+    fn the_controller_settles_under_the_budget_and_never_oscillates() {
+        // High costs 1 ms (3 cascades), Medium about 0.21 ms, Ultra about 4.5 ms.
+        let per_unit = 1.0 / OceanQuality::High.relative_cost(3);
+        for budget in [0.1, 0.5, 2.0, 20.0] {
+            let mut c = OceanQualityController {
+                budget_ms: budget,
+                ..default()
+            };
+            let levels = run(&mut c, per_unit, 60.0);
+            let changes = levels.windows(2).filter(|w| w[0] != w[1]).count();
+            let last = *levels.last().unwrap();
+            let cost = last.relative_cost(3) * per_unit * 1.1;
+            assert!(changes <= 3, "budget {budget}: {changes} changes");
+            // The last ten seconds at one level.
+            assert!(
+                levels[levels.len() - 600..].iter().all(|l| *l == last),
+                "budget {budget}"
+            );
+            // Under budget unless even Low is over it; the next level up would not fit.
+            assert!(
+                cost <= f64::from(budget) || last == OceanQuality::Low,
+                "budget {budget}: {last:?}"
+            );
+            if let Some(higher) = last.higher() {
+                assert!(
+                    higher.relative_cost(3) * per_unit * 0.9 > 0.6 * f64::from(budget),
+                    "budget {budget}: {last:?} could go up"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_plugin_applies_the_level_and_restores_dropped_cascades() {
+        let mut app = App::new();
+        let full: Vec<OceanCascade> = [2000.0, 300.0, 50.0, 8.0]
+            .map(|tile_length| OceanCascade { tile_length })
+            .to_vec();
+        app.init_resource::<Time<Real>>()
+            .insert_resource(OceanSettings {
+                cascades: full.clone(),
+                ..default()
+            })
+            .insert_resource(OceanQualityController::fixed(OceanQuality::Low))
+            .add_plugins(OceanQualityPlugin);
+        app.update();
+        let s = app.world().resource::<OceanSettings>();
+        assert_eq!((s.fft_size, s.cascades.len()), (64, 2));
+        app.world_mut()
+            .resource_mut::<OceanQualityController>()
+            .level = OceanQuality::Ultra;
+        app.update();
+        let s = app.world().resource::<OceanSettings>();
+        assert_eq!((s.fft_size, &s.cascades), (512, &full));
+        // Unchanged level: the settings are not touched again.
+        let tick = app.world().resource_ref::<OceanSettings>().last_changed();
+        app.update();
+        assert_eq!(
+            app.world().resource_ref::<OceanSettings>().last_changed(),
+            tick
+        );
+    }
+
+    #[test]
+    fn a_fixed_level_or_no_measurement_changes_nothing() {
+        let mut fixed = OceanQualityController::fixed(OceanQuality::Medium);
+        assert_eq!(fixed.decide(Some(100.0), 10.0, 3), None);
+        let mut auto = OceanQualityController::default();
+        for i in 0..600 {
+            assert_eq!(auto.decide(None, f64::from(i) / 60.0, 3), None);
+        }
+        auto.budget_ms = f32::NAN;
+        auto.decide(None, 20.0, 3);
+        assert_eq!(auto.budget_ms, 0.5);
+    }
+}
