@@ -71,7 +71,7 @@ pub mod prelude {
     pub use crate::settings::{
         OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFoamSettings, OceanSettings,
     };
-    pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision};
+    pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision, OceanUpdatePolicy};
     pub use crate::sky::OceanSky;
     pub use crate::surface::{OceanCamera, OceanSurface};
 }

@@ -5,6 +5,7 @@
 
 mod bake;
 mod brdf;
+mod ceilings;
 mod debug_texture;
 mod demo;
 mod harness;

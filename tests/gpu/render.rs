@@ -649,6 +649,7 @@ fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
     let app = &mut rendered.app;
     let stats = |app: &GpuApp| *app.render_world().resource::<OceanFrameStats>();
     let seen = stats(app);
+    eprintln!("seen: {seen:?}");
     assert!(seen.passes >= 4 && seen.dispatches >= 4, "{seen:?}");
 
     // Hidden: the surface is in no view, the passes stop, the clock runs on.

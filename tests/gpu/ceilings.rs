@@ -1,0 +1,186 @@
+//! Ceilings the simulation's passes are measured against (issue #6): the device's copy
+//! bandwidth, by a buffer-to-buffer copy (wall clock over many copies in one submission) and by
+//! a compute kernel copying vec4s (timestamp queries), and the cost of an empty dispatch.
+//!
+//! `cargo test --test gpu ceilings -- --nocapture` prints them. On hardware the copies move
+//! 256 MiB (larger than any GPU's L2 cache); on a software adapter 8 MiB, and only finiteness is
+//! checked (lavapipe's timestamps do not measure its work).
+
+use std::time::Instant;
+
+use bevy::render::renderer::{RenderDevice, RenderQueue};
+use wgpu::util::DeviceExt;
+
+use crate::harness::{GpuApp, chosen_adapter};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[test]
+fn copy_bandwidth_and_empty_dispatch_ceilings() {
+    let app = GpuApp::new(|_| {});
+    let world = app.render_world();
+    let device = world.resource::<RenderDevice>().wgpu_device().clone();
+    let queue: &wgpu::Queue = &world.resource::<RenderQueue>().0;
+    let bytes: u64 = if chosen_adapter().is_software() {
+        8 << 20
+    } else {
+        256 << 20
+    };
+    let usage =
+        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+    let source = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("ceiling_source"),
+        contents: &vec![1u8; bytes as usize],
+        usage,
+    });
+    let destination = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("ceiling_destination"),
+        size: bytes,
+        usage,
+        mapped_at_creation: false,
+    });
+    let wait = || {
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .expect("the GPU finished");
+    };
+
+    // 1. Buffer-to-buffer copies, wall clock: 20 copies per submission, best of 5.
+    let copies = 20;
+    let mut per_copy = Vec::new();
+    for _ in 0..6 {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        for _ in 0..copies {
+            encoder.copy_buffer_to_buffer(&source, 0, &destination, 0, bytes);
+        }
+        let start = Instant::now();
+        queue.submit([encoder.finish()]);
+        wait();
+        per_copy.push(start.elapsed().as_secs_f64() / f64::from(copies));
+    }
+    per_copy.remove(0); // first submission: warm-up
+    let copy_seconds = per_copy.iter().cloned().fold(f64::MAX, f64::min);
+    // A copy reads and writes every byte.
+    let copy_bandwidth = 2.0 * bytes as f64 / copy_seconds / 1e9;
+
+    // 2. and 3. A compute copy and an empty dispatch, timed by timestamp queries.
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("ceilings"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("shaders/ceilings.wgsl").into()),
+    });
+    let pipeline = |entry: &str| {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: None,
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    };
+    let (copy, empty) = (pipeline("copy"), pipeline("empty"));
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &copy.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: source.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: destination.as_entire_binding(),
+            },
+        ],
+    });
+    let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    if !timestamps {
+        eprintln!("ceilings: no timestamp queries on this adapter; buffer copy only");
+    }
+    let runs = 50u32;
+    let groups = (bytes / 16).div_ceil(256) as u32;
+    let (gx, gy) = (groups.min(4096), groups.div_ceil(4096));
+    let kernel_ms =
+        |pipeline: &wgpu::ComputePipeline, dispatch: (u32, u32), bind: bool| -> Option<f64> {
+            if !timestamps {
+                return None;
+            }
+            let set = device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: None,
+                ty: wgpu::QueryType::Timestamp,
+                count: 2 * runs,
+            });
+            let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: u64::from(2 * runs) * 8,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let read = device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: u64::from(2 * runs) * 8,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut encoder = device.create_command_encoder(&Default::default());
+            for r in 0..runs {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: None,
+                    timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                        query_set: &set,
+                        beginning_of_pass_write_index: Some(2 * r),
+                        end_of_pass_write_index: Some(2 * r + 1),
+                    }),
+                });
+                pass.set_pipeline(pipeline);
+                if bind {
+                    pass.set_bind_group(0, &bind_group, &[]);
+                }
+                pass.dispatch_workgroups(dispatch.0, dispatch.1, 1);
+            }
+            encoder.resolve_query_set(&set, 0..2 * runs, &resolve, 0);
+            encoder.copy_buffer_to_buffer(&resolve, 0, &read, 0, u64::from(2 * runs) * 8);
+            queue.submit([encoder.finish()]);
+            read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+            wait();
+            let ticks: Vec<u64> = read
+                .slice(..)
+                .get_mapped_range()
+                .chunks_exact(8)
+                .map(|b| u64::from_le_bytes(b.try_into().unwrap()))
+                .collect();
+            let period = f64::from(queue.get_timestamp_period());
+            let times: Vec<f64> = ticks
+                .chunks_exact(2)
+                .skip(5) // warm-up
+                .map(|t| t[1].saturating_sub(t[0]) as f64 * period * 1e-6)
+                .collect();
+            Some(median(times))
+        };
+    let kernel_copy = kernel_ms(&copy, (gx, gy), true);
+    let empty_dispatch = kernel_ms(&empty, (1, 1), false);
+
+    let info = app.adapter_info();
+    println!(
+        "ceilings on {} ({}): buffer copy {:.0} GB/s ({} MiB, read + write); compute vec4 copy {}; empty dispatch {}",
+        info.name,
+        info.driver_info,
+        copy_bandwidth,
+        bytes >> 20,
+        kernel_copy.map_or("not measured".into(), |ms| format!(
+            "{:.0} GB/s ({ms:.3} ms)",
+            2.0 * bytes as f64 / (ms * 1e-3) / 1e9
+        )),
+        empty_dispatch.map_or("not measured".into(), |ms| format!("{:.2} µs", ms * 1e3)),
+    );
+    assert!(copy_bandwidth.is_finite() && copy_bandwidth > 0.0);
+    for ms in [kernel_copy, empty_dispatch].into_iter().flatten() {
+        assert!(ms.is_finite() && ms >= 0.0, "{ms}");
+    }
+}
