@@ -52,6 +52,13 @@ struct SurfaceVertex {
     normal: vec3<f32>,
 }
 
+// Where a cascade's textures hold world point `x` (m): texel i holds the field at x = i·L/N and
+// texel centres are at (i + ½)/N, so the coordinate is x/L + ½/N; box-filtered mips keep that
+// mapping at every level (the CPU mirror is `query::texture_coordinate`).
+fn texture_coordinate(x: vec2<f32>, tile: f32) -> vec2<f32> {
+    return x / tile + vec2(0.5 / material.fft_size);
+}
+
 // Bilinear sample of mip `level` of layer `layer` at `uv` (repeating), from textureLoad and f32
 // arithmetic.
 fn load_bilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, level: u32) -> vec4<f32> {
@@ -106,10 +113,11 @@ fn place_vertex(local: vec3<f32>, instance_index: u32) -> SurfaceVertex {
     for (var i = 0u; i < material.cascade_count; i += 1u) {
         let tile = material.tile_lengths[i];
         let lod = max(log2(spacing * material.fft_size / tile) + material.displacement_lod_bias, 0.0);
-        let d = sample_trilinear(displacement_texture, x0 / tile, i, lod);
+        let uv = texture_coordinate(x0, tile);
+        let d = sample_trilinear(displacement_texture, uv, i, lod);
         displacement += d.xyz;
         cross_term += d.w;
-        derivatives += sample_trilinear(derivatives_texture, x0 / tile, i, lod);
+        derivatives += sample_trilinear(derivatives_texture, uv, i, lod);
     }
 
     var drop = 0.0;
@@ -170,7 +178,7 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
     let top = f32(#{SLOPE_VARIANCE_LEVELS}u - 1u);
     for (var i = 0u; i < material.cascade_count; i += 1u) {
         let tile = material.tile_lengths[i];
-        let uv = lagrangian / tile;
+        let uv = texture_coordinate(lagrangian, tile);
         let d = textureSample(derivatives_texture, surface_sampler, uv, i);
         let cross_term = textureSample(displacement_texture, surface_sampler, uv, i).w;
         let f = textureSample(foam_texture, surface_sampler, uv, i);
