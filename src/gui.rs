@@ -40,7 +40,7 @@ use crate::{
     debug_texture::{OceanDebugSource, OceanDebugTexture, OceanDebugTexturePlugin},
     fft::FFT_SIZES,
     material::{OceanDebugView, OceanMaterial, OceanSpecularModel},
-    quality::{OceanQuality, OceanQualityController, ocean_gpu_time_ms},
+    quality::{OceanQuality, OceanQualityController, ocean_gpu_time_ms, ocean_pass_times_ms},
     settings::{
         MAX_CASCADES, OceanCascade, OceanDepth, OceanFftAlgorithm, OceanSeaState, OceanSettings,
         PRESETS,
@@ -94,6 +94,8 @@ pub struct OceanEguiState {
     sea_state: Option<(OceanSettings, OceanSeaState)>,
     /// The debug image as egui knows it.
     debug_texture: Option<(AssetId<Image>, egui::TextureId)>,
+    /// The debug texture was on when the panel closed.
+    debug_paused: bool,
 }
 
 impl Default for OceanEguiState {
@@ -107,6 +109,7 @@ impl Default for OceanEguiState {
             cascades: [(false, 250.0); MAX_CASCADES],
             sea_state: None,
             debug_texture: None,
+            debug_paused: false,
         }
     }
 }
@@ -168,11 +171,15 @@ fn ocean_panel(
     inputs: PanelInputs,
 ) -> Result {
     if !state.open {
-        // Nothing to draw: the debug pass stops too.
+        // Nothing to draw: the debug pass stops too, and resumes when the panel reopens.
         if debug.enabled {
             debug.enabled = false;
+            state.debug_paused = true;
         }
         return Ok(());
+    }
+    if std::mem::take(&mut state.debug_paused) {
+        debug.enabled = true;
     }
     // The debug image as an egui texture (registered once per image).
     let debug_image = debug.image.id();
@@ -193,6 +200,7 @@ fn ocean_panel(
     let mut edited_material = material_id.and_then(|id| materials.get(id).cloned());
     let mut material_changed = false;
     let mut new_sky: Option<OceanSky> = None;
+    let mut edited_quality: Option<OceanQualityController> = None;
     let mut open = state.open;
 
     egui::Window::new("Ocean")
@@ -205,8 +213,9 @@ fn ocean_panel(
             sea_state(ui, &mut state, &edited);
             presets(ui, &mut state, &mut edited);
             wind_and_waves(ui, &mut edited);
-            quality_panel(ui, quality.as_deref_mut(), &mut commands, &inputs);
-            simulation(ui, &mut state, &mut edited, &inputs);
+            edited_quality = quality_panel(ui, quality.as_deref(), &mut commands, &inputs);
+            let owned = quality.is_some();
+            simulation(ui, &mut state, &mut edited, &inputs, owned);
             foam(ui, &mut edited);
             if let Some(material) = edited_material.as_mut() {
                 material_changed = material_panel(ui, material);
@@ -226,6 +235,9 @@ fn ocean_panel(
         });
     state.open = open;
 
+    if let (Some(edited), Some(controller)) = (edited_quality, quality.as_mut()) {
+        **controller = edited;
+    }
     if edited != *settings {
         *settings = edited;
     }
@@ -259,7 +271,9 @@ fn slider(ui: &mut Ui, label: &str, value: &mut f32, range: (f32, f32), unit: &s
     ui.add(
         egui::Slider::new(value, range.0..=range.1)
             .text(label)
-            .suffix(unit),
+            .suffix(unit)
+            // Drawing never rewrites a value outside the slider's range (validation owns ranges).
+            .clamping(egui::SliderClamping::Edits),
     )
     .changed()
 }
@@ -270,7 +284,8 @@ fn log_slider(ui: &mut Ui, label: &str, value: &mut f32, range: (f32, f32), unit
         egui::Slider::new(value, range.0..=range.1)
             .text(label)
             .suffix(unit)
-            .logarithmic(true),
+            .logarithmic(true)
+            .clamping(egui::SliderClamping::Edits),
     )
     .changed()
 }
@@ -314,26 +329,7 @@ fn performance(ui: &mut Ui, inputs: &PanelInputs) {
             (Some(fps), Some(ms)) => format!("{fps:.0} FPS, {ms:.2} ms per frame"),
             _ => "FPS: measuring…".into(),
         });
-        // Passes measured in the last second (the initial spectrum runs only on changes).
-        let latest = store
-            .iter()
-            .filter_map(|d| d.measurement().map(|m| m.time))
-            .max();
-        let mut passes: Vec<(String, f64)> = store
-            .iter()
-            .filter_map(|d| {
-                let path = d.path().as_str();
-                let pass = path.strip_prefix("render/ocean/")?;
-                let pass = pass.strip_suffix("/elapsed_gpu")?;
-                let measured = d.measurement()?.time;
-                if latest.is_some_and(|latest| latest.duration_since(measured).as_secs_f64() > 1.0)
-                {
-                    return None;
-                }
-                Some((pass.to_string(), d.smoothed()?))
-            })
-            .collect();
-        passes.sort_by(|a, b| a.0.cmp(&b.0));
+        let passes = ocean_pass_times_ms(store);
         if passes.is_empty() {
             ui.label(
                 RichText::new(
@@ -345,16 +341,16 @@ fn performance(ui: &mut Ui, inputs: &PanelInputs) {
             egui::Grid::new("ocean_gpu_times")
                 .num_columns(2)
                 .show(ui, |ui| {
-                    let mut total = 0.0;
                     for (pass, ms) in &passes {
                         ui.label(pass);
                         ui.label(format!("{:.1} µs", ms * 1000.0));
                         ui.end_row();
-                        total += ms;
                     }
-                    ui.label(RichText::new("simulation, GPU").strong());
-                    ui.label(RichText::new(format!("{:.1} µs", total * 1000.0)).strong());
-                    ui.end_row();
+                    if let Some(total) = ocean_gpu_time_ms(store) {
+                        ui.label(RichText::new("simulation per frame, GPU").strong());
+                        ui.label(RichText::new(format!("{:.1} µs", total * 1000.0)).strong());
+                        ui.end_row();
+                    }
                 });
         }
     });
@@ -543,48 +539,55 @@ fn wind_and_waves(ui: &mut Ui, s: &mut OceanSettings) {
     });
 }
 
+/// `owned`: a quality level sets N and the cascade count (their widgets are disabled).
 fn simulation(
     ui: &mut Ui,
     state: &mut OceanEguiState,
     s: &mut OceanSettings,
     inputs: &PanelInputs,
+    owned: bool,
 ) {
     section(ui, "Simulation", false, |ui| {
         let max = inputs.limits.as_ref().map_or(1024, |l| l.max_fft_size);
-        egui::ComboBox::from_label("waves per cascade side N")
-            .selected_text(format!("{0} × {0}", s.fft_size))
-            .show_ui(ui, |ui| {
-                for n in FFT_SIZES.into_iter().filter(|&n| n <= max) {
-                    ui.selectable_value(&mut s.fft_size, n, format!("{n} × {n}"));
-                }
-            });
-        ui.label("cascades (longest tile first)");
-        let enabled = state.cascades.iter().filter(|(on, _)| *on).count();
-        let mut changed = false;
-        for (i, (on, length)) in state.cascades.iter_mut().enumerate() {
-            ui.horizontal(|ui| {
-                // The last cascade that is on cannot be switched off.
-                ui.add_enabled_ui(!(*on && enabled == 1), |ui| {
-                    changed |= ui.checkbox(on, format!("{i}")).changed();
+        if owned {
+            ui.label(RichText::new("N and the cascade count follow the quality level").weak());
+        }
+        ui.add_enabled_ui(!owned, |ui| {
+            egui::ComboBox::from_label("waves per cascade side N")
+                .selected_text(format!("{0} × {0}", s.fft_size))
+                .show_ui(ui, |ui| {
+                    for n in FFT_SIZES.into_iter().filter(|&n| n <= max) {
+                        ui.selectable_value(&mut s.fft_size, n, format!("{n} × {n}"));
+                    }
                 });
-                changed |= ui
-                    .add_enabled(
-                        *on,
-                        egui::Slider::new(length, 1.0..=100_000.0)
-                            .suffix(" m")
-                            .logarithmic(true),
-                    )
-                    .changed();
-            });
-        }
-        if changed {
-            s.cascades = state
-                .cascades
-                .iter()
-                .filter(|(on, _)| *on)
-                .map(|&(_, tile_length)| OceanCascade { tile_length })
-                .collect();
-        }
+            ui.label("cascades (longest tile first)");
+            let enabled = state.cascades.iter().filter(|(on, _)| *on).count();
+            let mut changed = false;
+            for (i, (on, length)) in state.cascades.iter_mut().enumerate() {
+                ui.horizontal(|ui| {
+                    // The last cascade that is on cannot be switched off.
+                    ui.add_enabled_ui(!(*on && enabled == 1), |ui| {
+                        changed |= ui.checkbox(on, format!("{i}")).changed();
+                    });
+                    changed |= ui
+                        .add_enabled(
+                            *on,
+                            egui::Slider::new(length, 1.0..=100_000.0)
+                                .suffix(" m")
+                                .logarithmic(true),
+                        )
+                        .changed();
+                });
+            }
+            if changed {
+                s.cascades = state
+                    .cascades
+                    .iter()
+                    .filter(|(on, _)| *on)
+                    .map(|&(_, tile_length)| OceanCascade { tile_length })
+                    .collect();
+            }
+        });
         slider(
             ui,
             "texels per shortest wave",
@@ -631,12 +634,14 @@ fn simulation(
 }
 
 /// Quality levels and the GPU-time budget ([`OceanQualityController`]).
+/// Returns the controller when a widget changed it.
 fn quality_panel(
     ui: &mut Ui,
-    controller: Option<&mut OceanQualityController>,
+    controller: Option<&OceanQualityController>,
     commands: &mut Commands,
     inputs: &PanelInputs,
-) {
+) -> Option<OceanQualityController> {
+    let mut changed = None;
     section(ui, "Quality", false, |ui| {
         let Some(controller) = controller else {
             if ui
@@ -673,9 +678,10 @@ fn quality_panel(
             || edited.enabled != controller.enabled
             || edited.budget_ms != controller.budget_ms
         {
-            *controller = edited;
+            changed = Some(edited);
         }
     });
+    changed
 }
 
 fn foam(ui: &mut Ui, s: &mut OceanSettings) {
@@ -767,7 +773,8 @@ fn material_panel(ui: &mut Ui, m: &mut OceanMaterial) -> bool {
                     .add(
                         egui::Slider::new(&mut m.planet_radius, 1.0e6..=1.0e8)
                             .suffix(" m")
-                            .logarithmic(true),
+                            .logarithmic(true)
+                            .clamping(egui::SliderClamping::Edits),
                     )
                     .changed();
             } else {

@@ -14,7 +14,10 @@
 
 use bevy::{diagnostic::DiagnosticsStore, prelude::*};
 
-use crate::settings::{OceanCascade, OceanSettings};
+use crate::{
+    settings::{OceanCascade, OceanSettings},
+    sim::{OceanDemand, OceanDeviceLimits},
+};
 
 /// Quality levels of the simulation: the FFT size and the most cascades.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Reflect)]
@@ -73,9 +76,16 @@ impl OceanQuality {
     /// Writes the level into `settings`: the FFT size, and at most [`Self::max_cascades`]
     /// cascades (the shortest tiles are dropped first: they hold the finest detail). `full` is
     /// the user's own cascade list, restored as far as the level allows.
-    pub fn apply(self, settings: &mut OceanSettings, full: &[OceanCascade]) {
-        settings.fft_size = self.fft_size();
-        let keep = full.len().min(self.max_cascades()).max(1);
+    /// `max_fft_size` is the device's limit (`OceanDeviceLimits`), which the level never
+    /// exceeds. An empty `full` keeps the settings' cascades.
+    pub fn apply(self, settings: &mut OceanSettings, full: &[OceanCascade], max_fft_size: u32) {
+        settings.fft_size = self
+            .fft_size()
+            .min(max_fft_size.max(crate::fft::MIN_FFT_SIZE));
+        if full.is_empty() {
+            return;
+        }
+        let keep = full.len().min(self.max_cascades());
         settings.cascades = full[..keep].to_vec();
     }
 }
@@ -263,26 +273,52 @@ struct UserCascades {
     applied: Option<Vec<OceanCascade>>,
 }
 
-/// The ocean passes' GPU time this frame, ms (sum of their smoothed `elapsed_gpu`).
+/// The GPU time of every ocean pass measured within the last second, ms (smoothed
+/// `render/ocean/<pass>/elapsed_gpu`; Bevy keeps a diagnostic after its pass stops, so passes
+/// that did not run lately, e.g. the other FFT algorithm's or a skipped simulation's, are left
+/// out), sorted by name.
+pub fn ocean_pass_times_ms(store: &DiagnosticsStore) -> Vec<(String, f64)> {
+    let latest = store
+        .iter()
+        .filter_map(|d| d.measurement().map(|m| m.time))
+        .max();
+    let mut passes: Vec<(String, f64)> = store
+        .iter()
+        .filter_map(|d| {
+            let pass = d
+                .path()
+                .as_str()
+                .strip_prefix("render/ocean/")?
+                .strip_suffix("/elapsed_gpu")?;
+            let measured = d.measurement()?.time;
+            if latest.is_some_and(|latest| latest.duration_since(measured).as_secs_f64() > 1.0) {
+                return None;
+            }
+            Some((pass.to_string(), d.smoothed()?))
+        })
+        .collect();
+    passes.sort_by(|a, b| a.0.cmp(&b.0));
+    passes
+}
+
+/// The ocean simulation's GPU time per frame, ms: the sum of [`ocean_pass_times_ms`] without
+/// the initial spectrum (it runs only on changes); None when no pass was measured lately.
 pub fn ocean_gpu_time_ms(store: &DiagnosticsStore) -> Option<f64> {
-    let mut total = None;
-    for d in store.iter() {
-        let path = d.path().as_str();
-        if path.starts_with("render/ocean/")
-            && path.ends_with("/elapsed_gpu")
-            && !path.contains("initial_spectrum")
-            && let Some(v) = d.smoothed()
-        {
-            *total.get_or_insert(0.0) += v;
-        }
-    }
-    total
+    let passes = ocean_pass_times_ms(store);
+    let per_frame: Vec<f64> = passes
+        .iter()
+        .filter(|(pass, _)| pass != "initial_spectrum")
+        .map(|(_, ms)| *ms)
+        .collect();
+    (!per_frame.is_empty()).then(|| per_frame.iter().sum())
 }
 
 fn apply_ocean_quality(
     controller: Option<ResMut<OceanQualityController>>,
     mut settings: ResMut<OceanSettings>,
     diagnostics: Option<Res<DiagnosticsStore>>,
+    demand: Option<Res<OceanDemand>>,
+    limits: Option<Res<OceanDeviceLimits>>,
     time: Res<Time<Real>>,
     mut user: Local<UserCascades>,
 ) {
@@ -290,15 +326,41 @@ fn apply_ocean_quality(
         return;
     };
     // Cascades that differ from the ones last written are the user's: remember them all, so a
-    // higher level restores those a lower one dropped.
-    if user.applied.as_ref() != Some(&settings.cascades) {
+    // higher level restores those a lower one dropped. An edit of the kept ones (same count)
+    // keeps the dropped ones behind them.
+    if let Some(applied) = &user.applied
+        && *applied != settings.cascades
+    {
+        user.user = if settings.cascades.len() == applied.len() && !applied.is_empty() {
+            let mut merged = settings.cascades.clone();
+            merged.extend_from_slice(user.user.get(applied.len()..).unwrap_or_default());
+            merged
+        } else {
+            settings.cascades.clone()
+        };
+    } else if user.applied.is_none() {
         user.user = settings.cascades.clone();
     }
-    let measured = diagnostics.as_deref().and_then(ocean_gpu_time_ms);
+    // Only fresh timings of a simulation that runs (an unseen ocean measures nothing).
+    let simulating = demand.is_none_or(|d| d.simulate);
+    let measured = diagnostics
+        .as_deref()
+        .and_then(ocean_gpu_time_ms)
+        .filter(|_| simulating);
     let cascades = user.user.len();
-    controller.decide(measured, time.elapsed_secs_f64(), cascades);
+    // Deciding touches the controller's timers every frame: mark it changed only on a new level.
+    let before = controller.level;
+    controller
+        .bypass_change_detection()
+        .decide(measured, time.elapsed_secs_f64(), cascades);
+    if controller.level != before {
+        controller.set_changed();
+    }
+    let max_fft_size = limits.map_or(crate::fft::MAX_FFT_SIZE, |l| l.max_fft_size);
     let mut wanted = settings.clone();
-    controller.level.apply(&mut wanted, &user.user);
+    controller
+        .level
+        .apply(&mut wanted, &user.user, max_fft_size);
     user.applied = Some(wanted.cascades.clone());
     if wanted.fft_size != settings.fft_size || wanted.cascades != settings.cascades {
         *settings = wanted;
@@ -334,12 +396,15 @@ mod tests {
             .map(|tile_length| OceanCascade { tile_length })
             .to_vec();
         let mut s = OceanSettings::default();
-        OceanQuality::Low.apply(&mut s, &full);
+        OceanQuality::Low.apply(&mut s, &full, 1024);
         assert_eq!((s.fft_size, s.cascades.len()), (64, 2));
         assert_eq!(s.cascades[0].tile_length, 2000.0);
-        OceanQuality::Ultra.apply(&mut s, &full);
+        OceanQuality::Ultra.apply(&mut s, &full, 1024);
         assert_eq!((s.fft_size, s.cascades.len()), (512, 4));
         assert!(s.validate().is_empty());
+        // Never beyond the device, and an empty list is left alone (no panic).
+        OceanQuality::Ultra.apply(&mut s, &[], 256);
+        assert_eq!((s.fft_size, s.cascades.len()), (256, 4));
         let costs: Vec<f64> = OceanQuality::ALL
             .iter()
             .map(|q| q.relative_cost(4))

@@ -96,8 +96,11 @@ const GRIDS: usize = 6;
 
 /// The eleven real fields of one texel, interleaved (one cache line per texel, so a bilinear
 /// sample of every field touches four lines, not forty-four): h, ∂D_x/∂z, ∂h/∂x, ∂h/∂z, D_x,
-/// D_z, ∂D_x/∂x, ∂D_z/∂z, ∂h/∂t, ∂D_x/∂t, ∂D_z/∂t and padding.
-type Texel = [f32; 12];
+/// D_z, ∂D_x/∂x, ∂D_z/∂z, ∂h/∂t, ∂D_x/∂t, ∂D_z/∂t and padding; aligned to 64 bytes so no texel
+/// straddles two lines.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+struct Texel([f32; 12]);
 
 /// One active bin of a cascade's spectrum, with everything its evolution needs.
 #[derive(Clone, Copy, Debug)]
@@ -167,7 +170,7 @@ impl QueryCascade {
             fft,
             grids: std::array::from_fn(|_| vec![Complex32::ZERO; len]),
             transposed: vec![Complex32::ZERO; len],
-            texels: vec![[0.0; 12]; len],
+            texels: vec![Texel::default(); len],
         }
     }
 
@@ -203,8 +206,8 @@ impl QueryCascade {
             self.fft
                 .process_with_scratch(&mut self.transposed, &mut self.scratch);
             for (texel, value) in self.texels.iter_mut().zip(&self.transposed) {
-                texel[2 * g] = value.re;
-                texel[2 * g + 1] = value.im;
+                texel.0[2 * g] = value.re;
+                texel.0[2 * g + 1] = value.im;
             }
         }
     }
@@ -228,7 +231,7 @@ impl QueryCascade {
             (i1 * n + j1, fx * fz),
         ] {
             let texel = &self.texels[at];
-            for (sum, &value) in f.iter_mut().zip(texel) {
+            for (sum, &value) in f.iter_mut().zip(&texel.0) {
                 *sum += f64::from(value) * w;
             }
         }
@@ -511,9 +514,14 @@ pub fn update_ocean_waves(
     clock: Res<OceanClock>,
     mut waves: ResMut<OceanWaves>,
 ) {
-    if settings.is_changed() && waves.settings != *settings {
-        waves.settings = settings.clone();
-        waves.state = WavesState::Empty;
+    if settings.is_changed() {
+        // Validated here too: a system may change the settings after this frame's validation.
+        let mut validated = settings.clone();
+        validated.validate();
+        if waves.settings != validated {
+            waves.settings = validated;
+            waves.state = WavesState::Empty;
+        }
     }
     if waves.time != clock.seconds {
         waves.time = clock.seconds;

@@ -21,7 +21,7 @@ mod resources;
 
 use bevy::{
     asset::{RenderAssetUsages, embedded_asset},
-    camera::visibility::VisibilitySystems,
+    camera::visibility::{VisibilitySystems, VisibleEntities},
     core_pipeline::schedule::camera_driver,
     image::{ImageAddressMode, ImageFilterMode, ImageSampler, ImageSamplerDescriptor},
     prelude::*,
@@ -35,6 +35,8 @@ use bevy::{
     },
     shader::load_shader_library,
 };
+
+use std::any::TypeId;
 
 pub use passes::ocean_simulation;
 pub use resources::{
@@ -182,15 +184,27 @@ pub struct OceanFrameStats {
     pub dispatches: u32,
 }
 
-/// Decides [`OceanDemand`] from the policy and the surfaces' visibility.
+/// Decides [`OceanDemand`] from the policy and what the active cameras see. Cameras only: a
+/// light's shadow view also marks the surface visible, and shadows of an unseen sea need no
+/// simulation.
 pub fn decide_ocean_demand(
     policy: Option<Res<OceanUpdatePolicy>>,
-    surfaces: Query<&ViewVisibility, With<OceanSurface>>,
+    surfaces: Query<Entity, With<OceanSurface>>,
+    cameras: Query<(&Camera, &VisibleEntities)>,
     mut demand: ResMut<OceanDemand>,
 ) {
     let simulate = match policy.as_deref().copied().unwrap_or_default() {
         OceanUpdatePolicy::Always => true,
-        OceanUpdatePolicy::WhenVisible => surfaces.is_empty() || surfaces.iter().any(|v| v.get()),
+        OceanUpdatePolicy::WhenVisible => {
+            surfaces.is_empty()
+                || cameras.iter().any(|(camera, visible)| {
+                    camera.is_active
+                        && visible
+                            .get(TypeId::of::<Mesh3d>())
+                            .iter()
+                            .any(|e| surfaces.contains(*e))
+                })
+        }
     };
     if demand.simulate != simulate {
         demand.simulate = simulate;

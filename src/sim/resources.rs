@@ -658,10 +658,14 @@ pub fn prepare_ocean_buffers(
 
     buffers.simulate = ocean.simulate;
     if ocean.simulate {
-        // After skipped frames the step spans all the time since the last one that ran.
-        let delta = buffers
+        // After skipped frames the step spans the time since the last one that ran, capped at
+        // five decay times (foam older than that is gone, e^-5) so one long step does not
+        // saturate the growth term.
+        let elapsed = buffers
             .last_step
             .map_or(ocean.clock.delta, |last| ocean.clock.seconds - last);
+        let cap = (5.0 / f64::from(settings.foam.decay)).max(ocean.clock.delta.abs());
+        let delta = elapsed.clamp(-cap, cap);
         buffers
             .frame
             .set(GpuOceanFrame::new(settings, ocean.clock.seconds, delta));

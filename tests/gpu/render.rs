@@ -644,12 +644,13 @@ fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
 
     let mut scene = Scene::default();
     scene.settings.time_scale = 1.0;
+    // Shadows on: a light's shadow view sees the surface too, and must not count as a viewer.
+    scene.shadows = true;
     let settings = scene.settings.clone();
     let mut rendered = render(scene);
     let app = &mut rendered.app;
     let stats = |app: &GpuApp| *app.render_world().resource::<OceanFrameStats>();
     let seen = stats(app);
-    eprintln!("seen: {seen:?}");
     assert!(seen.passes >= 4 && seen.dispatches >= 4, "{seen:?}");
 
     // Hidden: the surface is in no view, the passes stop, the clock runs on.
@@ -685,4 +686,27 @@ fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
     app.step(1);
     assert_eq!(stats(app), seen);
     compare_with_reference(&read(app), &settings, REFERENCE_TOLERANCE);
+
+    // The camera looks at the sky from 60 m: the sun's shadow cascades still see the sea, the
+    // camera does not, so nothing runs.
+    let camera = app
+        .app
+        .world_mut()
+        .query_filtered::<Entity, With<Camera3d>>()
+        .single(app.app.world())
+        .unwrap();
+    let looking = *app.app.world().get::<Transform>(camera).unwrap();
+    app.app
+        .world_mut()
+        .entity_mut(camera)
+        .insert(Transform::from_xyz(0.0, 60.0, 0.0).looking_to(Vec3::Y, Vec3::X));
+    app.step(2);
+    assert_eq!(
+        stats(app).dispatches,
+        0,
+        "simulated for the shadow view only"
+    );
+    app.app.world_mut().entity_mut(camera).insert(looking);
+    app.step(1);
+    assert_eq!(stats(app), seen);
 }
