@@ -273,13 +273,15 @@ struct UserCascades {
     applied: Option<Vec<OceanCascade>>,
 }
 
-/// The GPU time of every ocean pass measured within the last second, ms (smoothed
-/// `render/ocean/<pass>/elapsed_gpu`; Bevy keeps a diagnostic after its pass stops, so passes
-/// that did not run lately, e.g. the other FFT algorithm's or a skipped simulation's, are left
-/// out), sorted by name.
+/// The GPU time of every ocean pass in the newest batch of render diagnostics, ms (smoothed
+/// `render/ocean/<pass>/elapsed_gpu`), sorted by name. Bevy stamps every render diagnostic of a
+/// frame with the same instant and keeps a diagnostic after its pass stops, so passes missing
+/// from the newest batch (the other FFT algorithm's, the initial spectrum's, a skipped
+/// simulation's) are left out.
 pub fn ocean_pass_times_ms(store: &DiagnosticsStore) -> Vec<(String, f64)> {
-    let latest = store
+    let newest = store
         .iter()
+        .filter(|d| d.path().as_str().starts_with("render/"))
         .filter_map(|d| d.measurement().map(|m| m.time))
         .max();
     let mut passes: Vec<(String, f64)> = store
@@ -290,10 +292,7 @@ pub fn ocean_pass_times_ms(store: &DiagnosticsStore) -> Vec<(String, f64)> {
                 .as_str()
                 .strip_prefix("render/ocean/")?
                 .strip_suffix("/elapsed_gpu")?;
-            let measured = d.measurement()?.time;
-            if latest.is_some_and(|latest| latest.duration_since(measured).as_secs_f64() > 1.0) {
-                return None;
-            }
+            (Some(d.measurement()?.time) == newest).then_some(())?;
             Some((pass.to_string(), d.smoothed()?))
         })
         .collect();
@@ -476,6 +475,37 @@ mod tests {
             app.world().resource_ref::<OceanSettings>().last_changed(),
             tick
         );
+    }
+
+    #[test]
+    fn only_passes_of_the_newest_render_batch_count() {
+        use bevy::diagnostic::{Diagnostic, DiagnosticMeasurement, DiagnosticPath};
+        use bevy::platform::time::Instant;
+        let mut store = DiagnosticsStore::default();
+        let (old, new) = (
+            Instant::now(),
+            Instant::now() + std::time::Duration::from_millis(16),
+        );
+        for (path, time, value) in [
+            ("render/ocean/fft_rows/elapsed_gpu", new, 0.02),
+            ("render/ocean/mips/elapsed_gpu", new, 0.03),
+            ("render/ocean/initial_spectrum/elapsed_gpu", new, 0.5),
+            // The other FFT algorithm, last measured a frame earlier.
+            ("render/ocean/fft_radix2_stages/elapsed_gpu", old, 0.9),
+            ("render/main_opaque_pass_3d/elapsed_gpu", new, 1.0),
+        ] {
+            let path = DiagnosticPath::new(path);
+            store.add(Diagnostic::new(path.clone()));
+            store
+                .get_mut(&path)
+                .unwrap()
+                .add_measurement(DiagnosticMeasurement { time, value });
+        }
+        let passes = ocean_pass_times_ms(&store);
+        let names: Vec<&str> = passes.iter().map(|(p, _)| p.as_str()).collect();
+        assert_eq!(names, ["fft_rows", "initial_spectrum", "mips"]);
+        assert!((ocean_gpu_time_ms(&store).unwrap() - 0.05).abs() < 1e-12);
+        assert_eq!(ocean_gpu_time_ms(&DiagnosticsStore::default()), None);
     }
 
     #[test]
