@@ -55,13 +55,16 @@ pub enum OceanSky {
 /// [`MIN_SKY_CUBEMAP_FACE_SIZE`].
 pub const MAX_SKY_CUBEMAP_FACE_SIZE: u32 = 1024;
 
+/// Smallest side of the cubemap faces made from equirectangular images, texels.
+pub const MIN_SKY_CUBEMAP_FACE_SIZE: u32 = 16;
+
 /// Face size of the cubemap made from an equirectangular image `width` texels wide: the
 /// image's resolution at the horizon (four faces span its width), a power of two in
 /// [[`MIN_SKY_CUBEMAP_FACE_SIZE`], [`MAX_SKY_CUBEMAP_FACE_SIZE`]].
 pub fn sky_cubemap_face_size(width: u32) -> u32 {
     (width / 4)
         .next_power_of_two()
-        .clamp(16, MAX_SKY_CUBEMAP_FACE_SIZE)
+        .clamp(MIN_SKY_CUBEMAP_FACE_SIZE, MAX_SKY_CUBEMAP_FACE_SIZE)
 }
 
 /// Adds the sky systems. Added by [`crate::OceanPlugin`].
