@@ -29,6 +29,7 @@ use bevy::{
     shader::ShaderDefVal,
 };
 
+use crate::settings::Checker;
 use crate::sim::{ExtractedOcean, OceanBuffers, OceanImages, OceanSystems, ocean_simulation};
 
 /// Edge of the debug pass's 2D workgroups.
@@ -96,10 +97,10 @@ pub struct OceanDebugTexture {
     pub cascade: u32,
     /// Channel 0–3 (r, g, b, a; clamped to the source's channels). Default 1 (height).
     pub channel: u32,
-    /// Value shown white (textures), or the top of the log₁₀ range (spectrum). Default 0.
+    /// Value shown white (textures), or the top of the log₁₀ range (spectrum), in [-10⁶, 10⁶]. Default 0.
     pub offset: f32,
     /// Value distance from `offset` shown fully blue or red (textures), or the decades shown
-    /// (spectrum), > 0. Default 1.
+    /// (spectrum), in [10⁻⁶, 10⁶]. Default 1.
     pub scale: f32,
     /// The RGBA8 image, N×N texels (replaced when N changes). Set by the plugin.
     pub image: Handle<Image>,
@@ -209,12 +210,18 @@ fn update_debug_texture_image(
         debug.cascade = cascade;
         debug.channel = channel;
     }
-    if !(debug.scale.is_finite() && debug.scale > 0.0 && debug.offset.is_finite()) {
+    let (mut scale, mut offset) = (debug.scale, debug.offset);
+    let mut c = Checker::default();
+    c.range("scale", &mut scale, 1.0e-6, 1.0e6, 1.0);
+    c.range("offset", &mut offset, -1.0e6, 1.0e6, 0.0);
+    for warning in c.0 {
         warn!(
-            "bevy_ocean: OceanDebugTexture.scale must be finite and > 0, offset finite; using 1 and 0"
+            "bevy_ocean: OceanDebugTexture.{}: {}",
+            warning.field, warning.message
         );
-        debug.scale = 1.0;
-        debug.offset = 0.0;
+    }
+    if (scale, offset) != (debug.scale, debug.offset) {
+        (debug.scale, debug.offset) = (scale, offset);
     }
 }
 

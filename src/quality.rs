@@ -15,7 +15,7 @@
 use bevy::{diagnostic::DiagnosticsStore, prelude::*};
 
 use crate::{
-    settings::{OceanCascade, OceanSettings},
+    settings::{Checker, OceanCascade, OceanSettings},
     sim::{OceanDemand, OceanDeviceLimits},
 };
 
@@ -157,25 +157,21 @@ impl OceanQualityController {
         }
     }
 
+    /// Clamps the tuning fields into their ranges with the settings' checker (one warning per
+    /// field that changed; NaN gives the default).
     fn sanitise(&mut self) {
-        let fix = |v: &mut f32, lo: f32, hi: f32, default: f32, name: &str| {
-            if !(v.is_finite() && (lo..=hi).contains(v)) {
-                let fixed = if v.is_finite() {
-                    v.clamp(lo, hi)
-                } else {
-                    default
-                };
-                warn!(
-                    "bevy_ocean: OceanQualityController.{name} = {v} is outside [{lo}, {hi}]; using {fixed}"
-                );
-                *v = fixed;
-            }
-        };
         let d = Self::default();
-        fix(&mut self.budget_ms, 0.01, 100.0, d.budget_ms, "budget_ms");
-        fix(&mut self.patience, 0.1, 60.0, d.patience, "patience");
-        fix(&mut self.headroom, 0.1, 0.95, d.headroom, "headroom");
-        fix(&mut self.settle, 0.0, 60.0, d.settle, "settle");
+        let mut c = Checker::default();
+        c.range("budget_ms", &mut self.budget_ms, 0.01, 100.0, d.budget_ms);
+        c.range("patience", &mut self.patience, 0.1, 60.0, d.patience);
+        c.range("headroom", &mut self.headroom, 0.1, 0.95, d.headroom);
+        c.range("settle", &mut self.settle, 0.0, 60.0, d.settle);
+        for warning in c.0 {
+            warn!(
+                "bevy_ocean: OceanQualityController.{}: {}",
+                warning.field, warning.message
+            );
+        }
     }
 
     /// One decision from the smoothed GPU time `gpu_ms` of the level in use (None: not
