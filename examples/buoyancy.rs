@@ -13,19 +13,16 @@
 
 #[path = "support/headless.rs"]
 mod headless;
+#[path = "support/screenshot.rs"]
+mod screenshot;
 
 use bevy::{
-    asset::RenderAssetUsages,
     camera::{Exposure, RenderTarget},
     light::light_consts::lux,
     math::DVec2,
     prelude::*,
-    render::{
-        RenderApp,
-        render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages},
-    },
 };
-use bevy_ocean::{prelude::*, readback::read_texture};
+use bevy_ocean::prelude::*;
 
 /// Density of sea water, kg/m³.
 const WATER_DENSITY: f32 = 1025.0;
@@ -85,12 +82,6 @@ fn parse_args() -> Result<Options, String> {
     Ok(options)
 }
 
-/// The headless run's target image.
-#[derive(Resource)]
-struct Headless {
-    target: Handle<Image>,
-}
-
 fn main() {
     let options = match parse_args() {
         Ok(options) => options,
@@ -104,20 +95,7 @@ fn main() {
     if headless {
         // A steady 60 frames per simulated second, whatever the machine.
         headless::add_headless_plugins(&mut app, 1.0 / 60.0);
-        let mut image = Image::new_uninit(
-            Extent3d {
-                width: 1280,
-                height: 720,
-                depth_or_array_layers: 1,
-            },
-            TextureDimension::D2,
-            TextureFormat::Rgba8UnormSrgb,
-            RenderAssetUsages::RENDER_WORLD,
-        );
-        image.texture_descriptor.usage |=
-            TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC;
-        let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
-        app.insert_resource(Headless { target });
+        screenshot::add_screenshot_target(&mut app, UVec2::new(1280, 720));
     } else {
         app.add_plugins(DefaultPlugins);
     }
@@ -144,31 +122,15 @@ fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
     for _ in 0..options.frames.unwrap_or(120) {
         app.update();
     }
-    let target = app.world().resource::<Headless>().target.clone();
-    let data = read_texture(app.sub_app(RenderApp).world(), &target, 0)?;
-    let bytes: Vec<u8> = data
-        .layer(0)
-        .iter()
-        .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
-        .collect();
     let path = options.screenshot.as_ref().expect("headless has a path");
-    image::save_buffer(
-        path,
-        &bytes,
-        data.width,
-        data.height,
-        image::ColorType::Rgba8,
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))?;
-    println!("wrote {}", path.display());
-    Ok(())
+    screenshot::save_screenshot(app, path)
 }
 
 fn setup(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
-    headless: Option<Res<Headless>>,
+    headless: Option<Res<screenshot::ScreenshotTarget>>,
 ) {
     commands.spawn(OceanSurface::default());
     let mut camera = commands.spawn((
@@ -178,7 +140,7 @@ fn setup(
         Transform::from_xyz(-14.0, 6.0, 16.0).looking_at(Vec3::new(2.0, 0.0, 0.0), Vec3::Y),
     ));
     if let Some(headless) = headless {
-        camera.insert(RenderTarget::Image(headless.target.clone().into()));
+        camera.insert(RenderTarget::Image(headless.0.clone().into()));
     }
     commands.spawn((
         DirectionalLight {

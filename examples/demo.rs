@@ -12,11 +12,12 @@
 
 #[path = "support/headless.rs"]
 mod headless;
+#[path = "support/screenshot.rs"]
+mod screenshot;
 
 use std::{f32::consts::PI, path::PathBuf};
 
 use bevy::{
-    asset::RenderAssetUsages,
     camera::{Exposure, RenderTarget},
     core_pipeline::tonemapping::Tonemapping,
     input::{
@@ -28,15 +29,10 @@ use bevy::{
     pbr::{DistanceFog, FogFalloff},
     post_process::bloom::Bloom,
     prelude::*,
-    render::{
-        RenderApp,
-        render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages},
-    },
 };
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui, input::EguiWantsInput};
 use bevy_ocean::{
     prelude::*,
-    readback::read_texture,
     settings::PRESETS,
     sky::{equirectangular_image, load_sky_image},
 };
@@ -203,32 +199,13 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-/// The headless run's target image.
-#[derive(Resource)]
-struct Headless {
-    target: Handle<Image>,
-}
-
 /// The demo's app: a window, or (with `--frames`) an image target stepped by hand.
 pub fn build_app(options: &Options) -> App {
     let mut app = App::new();
     if options.frames.is_some() {
         // A steady 60 frames per simulated second, whatever the machine.
         headless::add_headless_plugins(&mut app, 1.0 / 60.0);
-        let mut image = Image::new_uninit(
-            Extent3d {
-                width: options.size.x,
-                height: options.size.y,
-                depth_or_array_layers: 1,
-            },
-            TextureDimension::D2,
-            TextureFormat::Rgba8UnormSrgb,
-            RenderAssetUsages::RENDER_WORLD,
-        );
-        image.texture_descriptor.usage |=
-            TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC;
-        let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
-        app.insert_resource(Headless { target });
+        screenshot::add_screenshot_target(&mut app, options.size);
     } else {
         app.add_plugins(DefaultPlugins.set(WindowPlugin {
             primary_window: Some(Window {
@@ -296,24 +273,8 @@ pub fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
             settings.cascades.len(),
         );
     }
-    let target = app.world().resource::<Headless>().target.clone();
-    let data = read_texture(app.sub_app(RenderApp).world(), &target, 0)?;
-    let bytes: Vec<u8> = data
-        .layer(0)
-        .iter()
-        .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
-        .collect();
     let path = options.screenshot.as_ref().ok_or("no --screenshot path")?;
-    image::save_buffer(
-        path,
-        &bytes,
-        data.width,
-        data.height,
-        image::ColorType::Rgba8,
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))?;
-    println!("wrote {}", path.display());
-    Ok(())
+    screenshot::save_screenshot(app, path)
 }
 
 /// The scene around the ocean, edited in the "Scene" window.
@@ -425,7 +386,7 @@ fn gradient_sky(sun: Vec3) -> Image {
 
 fn setup(
     mut commands: Commands,
-    headless: Option<Res<Headless>>,
+    headless: Option<Res<screenshot::ScreenshotTarget>>,
     scene: Res<Scene>,
     sky: Res<StartSky>,
 ) {
@@ -449,7 +410,7 @@ fn setup(
         orbit,
     ));
     if let Some(headless) = headless {
-        camera.insert(RenderTarget::Image(headless.target.clone().into()));
+        camera.insert(RenderTarget::Image(headless.0.clone().into()));
     }
     commands.spawn((
         Sun,
