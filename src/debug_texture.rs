@@ -102,7 +102,8 @@ pub struct OceanDebugTexture {
     /// Value distance from `offset` shown fully blue or red (textures), or the decades shown
     /// (spectrum), in [10⁻⁶, 10⁶]. Default 1.
     pub scale: f32,
-    /// The RGBA8 image, N×N texels (replaced when N changes). Set by the plugin.
+    /// The RGBA8 image, N×N texels, created on the first enabled frame and replaced when N
+    /// changes. Set by the plugin.
     pub image: Handle<Image>,
 }
 
@@ -177,7 +178,8 @@ fn update_debug_texture_image(
     ocean: Option<Res<OceanImages>>,
     mut images: ResMut<Assets<Image>>,
 ) {
-    let Some(ocean) = ocean else {
+    // Nothing to draw: no image either.
+    let (Some(ocean), true) = (ocean, debug.enabled) else {
         return;
     };
     let n = ocean.fft_size;
@@ -286,7 +288,6 @@ impl FromWorld for DebugTexturePipeline {
                     shader,
                     shader_defs: vec![
                         ShaderDefVal::UInt("DEBUG_WORKGROUP_SIZE".into(), DEBUG_WORKGROUP_SIZE),
-                        ShaderDefVal::UInt("MODE_TEXTURE".into(), MODE_TEXTURE),
                         ShaderDefVal::UInt("MODE_SPECTRUM".into(), MODE_SPECTRUM),
                     ],
                     entry_point: Some("main".into()),

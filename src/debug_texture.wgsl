@@ -11,7 +11,7 @@ struct DebugTexture {
     n: u32,
     cascade: u32,
     channel: u32,
-    // MODE_TEXTURE or MODE_SPECTRUM (shader defs from `debug_texture.rs`).
+    // 0: a texture channel; MODE_SPECTRUM (a shader def from `debug_texture.rs`): the spectrum.
     mode: u32,
     offset: f32,
     scale: f32,

@@ -90,8 +90,9 @@ pub struct OceanEguiState {
     pub status: Option<(String, bool)>,
     /// Every cascade slot: on, and its tile (kept while off).
     cascades: [(bool, f32); MAX_CASCADES],
-    /// Read-outs of the settings they were computed for.
-    sea_state: Option<(OceanSettings, OceanSeaState)>,
+    /// Read-outs: the settings they were computed for, those settings validated, the sea state
+    /// (recomputed only when the settings change).
+    sea_state: Option<(OceanSettings, OceanSettings, OceanSeaState)>,
     /// The debug image as egui knows it.
     debug_texture: Option<(AssetId<Image>, egui::TextureId)>,
     /// The debug texture was on when the panel closed.
@@ -357,17 +358,17 @@ fn performance(ui: &mut Ui, inputs: &PanelInputs) {
 }
 
 fn sea_state(ui: &mut Ui, state: &mut OceanEguiState, settings: &OceanSettings) {
-    let mut validated = settings.clone();
-    validated.validate();
     if state
         .sea_state
         .as_ref()
-        .is_none_or(|(s, _)| *s != validated)
+        .is_none_or(|(raw, _, _)| raw != settings)
     {
+        let mut validated = settings.clone();
+        validated.validate();
         let sea = validated.sea_state();
-        state.sea_state = Some((validated.clone(), sea));
+        state.sea_state = Some((settings.clone(), validated, sea));
     }
-    let Some((_, sea)) = &state.sea_state else {
+    let Some((_, validated, sea)) = &state.sea_state else {
         return;
     };
     section(ui, "Sea state", true, |ui| {
