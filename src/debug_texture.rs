@@ -86,7 +86,7 @@ impl OceanDebugSource {
 /// What the debug texture shows, and the image it is drawn into. Insert or edit it at any
 /// time; [`OceanDebugTexturePlugin`] (added by `OceanEguiPlugin`) keeps the image sized to the
 /// simulation.
-#[derive(Resource, Clone, Debug, Reflect)]
+#[derive(Resource, Clone, Debug, Reflect, ExtractResource)]
 #[reflect(Resource)]
 pub struct OceanDebugTexture {
     /// Draw it at all. Default false (the pass costs nothing then).
@@ -143,7 +143,7 @@ impl Plugin for OceanDebugTexturePlugin {
         embedded_asset!(app, "debug_texture.wgsl");
         app.init_resource::<OceanDebugTexture>()
             .register_type::<OceanDebugTexture>()
-            .add_plugins(ExtractResourcePlugin::<ExtractedDebugTexture>::default())
+            .add_plugins(ExtractResourcePlugin::<OceanDebugTexture>::default())
             .add_systems(
                 PostUpdate,
                 update_debug_texture_image.after(OceanSystems::Simulate),
@@ -227,22 +227,6 @@ fn update_debug_texture_image(
     }
 }
 
-/// The request as the render world sees it.
-#[derive(Resource, Clone, Debug)]
-struct ExtractedDebugTexture {
-    request: OceanDebugTexture,
-}
-
-impl ExtractResource for ExtractedDebugTexture {
-    type Source = OceanDebugTexture;
-
-    fn extract_resource(debug: &Self::Source) -> Self {
-        Self {
-            request: debug.clone(),
-        }
-    }
-}
-
 /// The uniform of `debug_texture.wgsl`.
 #[derive(Clone, Copy, Debug, Default, ShaderType)]
 struct GpuDebugTexture {
@@ -309,7 +293,7 @@ struct DebugTextureBindGroup {
 #[allow(clippy::too_many_arguments)]
 fn prepare_debug_texture(
     mut commands: Commands,
-    debug: Option<Res<ExtractedDebugTexture>>,
+    debug: Option<Res<OceanDebugTexture>>,
     ocean: Option<Res<ExtractedOcean>>,
     buffers: Option<Res<OceanBuffers>>,
     pipeline: Option<Res<DebugTexturePipeline>>,
@@ -324,7 +308,7 @@ fn prepare_debug_texture(
     else {
         return;
     };
-    let request = &debug.request;
+    let request = &*debug;
     let images = &ocean.images;
     if !request.enabled
         || buffers.spectrum_pending
