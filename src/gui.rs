@@ -42,8 +42,8 @@ use crate::{
     material::{OceanDebugView, OceanMaterial, OceanSpecularModel},
     quality::{OceanQuality, OceanQualityController, ocean_gpu_time_ms, ocean_pass_times_ms},
     settings::{
-        MAX_CASCADES, OceanCascade, OceanDepth, OceanFftAlgorithm, OceanSeaState, OceanSettings,
-        PRESETS,
+        MAX_CASCADES, OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFields, OceanSeaState,
+        OceanSettings, PRESETS,
     },
     sim::{OceanClock, OceanDeviceLimits, OceanImages, OceanTexturePrecision},
     sky::{OceanSky, load_sky_image},
@@ -610,6 +610,32 @@ fn simulation(
                     "radix-2 baseline (one dispatch per stage)",
                 );
             });
+        egui::ComboBox::from_label("outputs computed")
+            .selected_text(format!("{:?}", s.fields))
+            .show_ui(ui, |ui| {
+                for (fields, text) in [
+                    (OceanFields::Height, "height"),
+                    (OceanFields::Slopes, "+ slopes"),
+                    (OceanFields::Displacement, "+ choppy displacement"),
+                    (OceanFields::All, "+ derivatives, Jacobian (OceanMaterial)"),
+                ] {
+                    ui.selectable_value(&mut s.fields, fields, text);
+                }
+            });
+        ui.label(format!(
+            "packed FFTs per cascade: {} of 4",
+            s.packed_field_count()
+        ));
+        ui.horizontal(|ui| {
+            ui.add(
+                egui::Slider::new(&mut s.cascades_per_frame, 0..=4)
+                    .text("cascades updated per frame (0: all)"),
+            );
+        });
+        ui.checkbox(
+            &mut s.skip_unresolved_cascades,
+            "skip cascades finer than the camera resolves",
+        );
         slider(ui, "time scale", &mut s.time_scale, (-10.0, 10.0), "×");
         ui.horizontal(|ui| {
             if ui

@@ -69,7 +69,7 @@ pub mod prelude {
     pub use crate::quality::{OceanQuality, OceanQualityController};
     pub use crate::query::{OceanWaterSample, OceanWaves};
     pub use crate::settings::{
-        OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFoamSettings, OceanSettings,
+        OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFields, OceanFoamSettings, OceanSettings,
     };
     pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision, OceanUpdatePolicy};
     pub use crate::sky::OceanSky;

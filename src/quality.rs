@@ -2,8 +2,9 @@
 //!
 //! Takes an [`OceanQuality`] level (or an [`OceanQualityController`] with a budget in
 //! milliseconds and the GPU time of the ocean's passes from Bevy's render diagnostics) and
-//! produces the FFT size and cascade count of [`OceanSettings`]: the level owns those two
-//! fields, every other setting stays the user's.
+//! produces the FFT size, the cascade count and the cascade update rate
+//! (`cascades_per_frame`) of [`OceanSettings`]: the level owns those three fields, every other
+//! setting stays the user's.
 //!
 //! The controller lowers the level when the smoothed GPU time stays above the budget for
 //! [`OceanQualityController::patience`] seconds, and raises it only when the time predicted for
@@ -19,10 +20,11 @@ use crate::{
     sim::{OceanDemand, OceanDeviceLimits},
 };
 
-/// Quality levels of the simulation: the FFT size and the most cascades.
+/// Quality levels of the simulation: the FFT size, the most cascades and how many of them are
+/// updated per frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Reflect)]
 pub enum OceanQuality {
-    /// 64² texels, 2 cascades: low-end and integrated GPUs.
+    /// 64² texels, 2 cascades updated in turn (one per frame): low-end and integrated GPUs.
     Low,
     /// 128², 3 cascades.
     Medium,
@@ -56,11 +58,25 @@ impl OceanQuality {
         }
     }
 
-    /// The relative GPU cost of the level with `cascades` cascades: N² log₂N per cascade (the
-    /// FFT's work; the per-texel passes scale with N² and are in the same proportion).
+    /// Cascades updated per frame (`OceanSettings::cascades_per_frame`; 0: all).
+    pub fn cascades_per_frame(self) -> u32 {
+        match self {
+            Self::Low => 1,
+            Self::Medium | Self::High | Self::Ultra => 0,
+        }
+    }
+
+    /// The relative GPU cost of the level with `cascades` cascades: N² log₂N per cascade
+    /// updated per frame (the FFT's work; the per-texel passes scale with N² and are in the
+    /// same proportion).
     pub fn relative_cost(self, cascades: usize) -> f64 {
         let n = f64::from(self.fft_size());
-        n * n * n.log2() * cascades.min(self.max_cascades()).max(1) as f64
+        let kept = cascades.min(self.max_cascades()).max(1);
+        let updated = match self.cascades_per_frame() {
+            0 => kept,
+            k => kept.min(k as usize),
+        };
+        n * n * n.log2() * updated as f64
     }
 
     /// The level below, if any.
@@ -73,7 +89,7 @@ impl OceanQuality {
         Self::ALL.get(self as usize + 1).copied()
     }
 
-    /// Writes the level into `settings`: the FFT size, and at most [`Self::max_cascades`]
+    /// Writes the level into `settings`: the FFT size, the update rate, and at most [`Self::max_cascades`]
     /// cascades (the shortest tiles are dropped first: they hold the finest detail). `full` is
     /// the user's own cascade list, restored as far as the level allows.
     /// `max_fft_size` is the device's limit (`OceanDeviceLimits`), which the level never
@@ -82,6 +98,7 @@ impl OceanQuality {
         settings.fft_size = self
             .fft_size()
             .min(max_fft_size.max(crate::fft::MIN_FFT_SIZE));
+        settings.cascades_per_frame = self.cascades_per_frame();
         if full.is_empty() {
             return;
         }

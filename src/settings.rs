@@ -88,8 +88,9 @@ impl Default for OceanCascade {
 #[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OceanFoamSettings {
-    /// Compute foam at all. Default true. Off clears the foam (the Jacobian is still written:
-    /// the displacement derivatives it comes from shade the surface).
+    /// Compute foam at all. Default true. Off clears the foam texture once and then skips the
+    /// foam update and the foam texture with its mips (its Jacobian channel keeps the value of
+    /// that last step); with [`OceanFields`] below `All` the Jacobian's transform is skipped too.
     pub enabled: bool,
     /// Jacobian below which foam forms, dimensionless, in [-1, 2]. Default 0.5 (1 is a flat sea,
     /// 0 a fold).
@@ -122,6 +123,26 @@ pub enum OceanFftAlgorithm {
     /// The multi-pass radix-2 FFT with a butterfly table, one dispatch per stage per axis: the
     /// design's own implementation, kept as the benchmark baseline.
     Radix2Baseline,
+}
+
+/// The outputs an app samples: the simulation computes no more than these (and what foam needs).
+///
+/// `OceanMaterial` samples [`All`](Self::All), the default; an app that only reads heights
+/// (buoyancy, a height-map material of its own) chooses less and saves FFTs. Outputs not
+/// computed are zero in [`crate::sim::OceanImages`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect, Serialize, Deserialize)]
+pub enum OceanFields {
+    /// The height h (`displacement.g`): one packed FFT per cascade.
+    Height,
+    /// + the slopes ∂h/∂x, ∂h/∂z (`derivatives.rg`), for normals of a height field: two.
+    Slopes,
+    /// + the choppy horizontal displacement λD (`displacement.rb`) and λ∂D_x/∂z
+    /// (`displacement.a`): three.
+    Displacement,
+    /// + the displacement derivatives λ∂D_x/∂x, λ∂D_z/∂z (`derivatives.ba`), the exact normal of
+    /// the choppy surface and its Jacobian: four. The default.
+    #[default]
+    All,
 }
 
 /// Every parameter of the wave simulation. Insert it as a resource before or after adding
@@ -174,6 +195,18 @@ pub struct OceanSettings {
     pub cascades: Vec<OceanCascade>,
     /// The GPU FFT algorithm. Default [`OceanFftAlgorithm::Stockham`].
     pub fft_algorithm: OceanFftAlgorithm,
+    /// The outputs the app samples. Default [`OceanFields::All`] (what `OceanMaterial` needs).
+    /// Foam needs the Jacobian, so with foam on and choppiness > 0 everything is computed;
+    /// with choppiness 0 the displacement is zero and never computed.
+    pub fields: OceanFields,
+    /// Cascades updated per frame, in [0, 4]: 0 updates every cascade every frame (the
+    /// default); k updates the k cascades that have waited longest (round-robin). An updated
+    /// cascade shows the exact sea of the current time, the others that of their last update.
+    pub cascades_per_frame: u32,
+    /// Skip a cascade whose longest waves are shorter than two pixels at the nearest water any
+    /// camera sees (they are only seen as the mip average): it keeps its last state. Default
+    /// true. The first cascade is never skipped.
+    pub skip_unresolved_cascades: bool,
     /// Foam.
     pub foam: OceanFoamSettings,
 }
@@ -201,6 +234,9 @@ impl Default for OceanSettings {
                 .map(|tile_length| OceanCascade { tile_length })
                 .to_vec(),
             fft_algorithm: OceanFftAlgorithm::Stockham,
+            fields: OceanFields::All,
+            cascades_per_frame: 0,
+            skip_unresolved_cascades: true,
             foam: OceanFoamSettings::default(),
         }
     }
@@ -400,6 +436,16 @@ impl OceanSettings {
                 .dedup_by(|a, b| a.tile_length == b.tile_length);
         }
         self.cascades.truncate(MAX_CASCADES);
+        if self.cascades_per_frame > MAX_CASCADES as u32 {
+            c.warn(
+                "cascades_per_frame",
+                format!(
+                    "{} is outside [0, {MAX_CASCADES}]; using 0 (every cascade every frame)",
+                    self.cascades_per_frame
+                ),
+            );
+            self.cascades_per_frame = 0;
+        }
         // The loop period must resolve the sea's frequencies: quantised to 2π/T, the peak is off
         // by at most T_p / (2T); at least MIN_LOOPS_PER_PEAK peak periods keep that under 1.6 %
         // (a too-short loop freezes the longest waves at frequency 0).
@@ -517,6 +563,26 @@ impl OceanSettings {
         }
     }
 
+    /// Packed complex fields the GPU transforms per cascade and step, 1 to 4 (see
+    /// [`OceanFields`]): h + iλ∂D_x/∂z, the slopes, the displacement, its derivatives.
+    pub fn packed_field_count(&self) -> u32 {
+        let requested = match self.fields {
+            OceanFields::Height => 1,
+            OceanFields::Slopes => 2,
+            OceanFields::Displacement => 3,
+            OceanFields::All => 4,
+        };
+        if self.choppiness == 0.0 {
+            // No displacement: fields 2 and 3 are zero.
+            requested.min(2)
+        } else if self.foam.enabled {
+            // Foam grows where the Jacobian falls: it needs fields 0 and 3.
+            4
+        } else {
+            requested
+        }
+    }
+
     /// Significant wave height H_s of the simulated (band-limited, discrete) sea, m.
     pub fn significant_wave_height(&self) -> f64 {
         let params = self.spectrum_params();
@@ -539,6 +605,41 @@ mod tests {
         assert!(settings.validate().is_empty());
         assert_eq!(settings, OceanSettings::default());
         assert!(spectrum::band_gaps(&settings.cascade_bands()).is_empty());
+    }
+
+    #[test]
+    fn packed_fields_follow_the_field_set_chop_and_foam() {
+        let with = |fields, choppiness, foam| {
+            let mut s = OceanSettings {
+                fields,
+                choppiness,
+                ..default()
+            };
+            s.foam.enabled = foam;
+            s.packed_field_count()
+        };
+        use OceanFields::*;
+        assert_eq!(with(Height, 1.0, false), 1);
+        assert_eq!(with(Slopes, 1.0, false), 2);
+        assert_eq!(with(Displacement, 1.0, false), 3);
+        assert_eq!(with(All, 1.0, false), 4);
+        // Foam needs the Jacobian.
+        assert_eq!(with(Height, 1.0, true), 4);
+        // No chop: no displacement, and J = 1 needs no transform.
+        assert_eq!(with(All, 0.0, true), 2);
+        assert_eq!(with(Height, 0.0, true), 1);
+    }
+
+    #[test]
+    fn cascades_per_frame_beyond_the_cascade_limit_warns_once() {
+        let mut s = OceanSettings {
+            cascades_per_frame: 9,
+            ..default()
+        };
+        let warnings = s.validate();
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert_eq!(warnings[0].field, "cascades_per_frame");
+        assert_eq!(s.cascades_per_frame, 0);
     }
 
     #[test]

@@ -5,7 +5,8 @@
 // documented on `OceanImages`):
 // - displacement: (λ D_x, h, λ D_z, λ ∂D_x/∂z), m;
 // - derivatives:  (∂h/∂x, ∂h/∂z, λ ∂D_x/∂x, λ ∂D_z/∂z);
-// - foam:         (foam coverage in [0, 1], Jacobian J, 0, 0).
+// - foam:         (foam coverage in [0, 1], Jacobian J, 0, 0), while foam is on.
+// Only the cascades of `frame.cascade_list` (workgroup z indexes it).
 // J = (1 + λ ∂D_x/∂x)(1 + λ ∂D_z/∂z) − (λ ∂D_x/∂z)² (design-notes §1). Foam persists in
 // `foam_state` and follows foam ← foam · e^{−ζΔt} + growth · Δt · max(0, threshold − J),
 // clamped to [0, 1]: per second, not per frame.
@@ -34,10 +35,11 @@
 
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= N || id.y >= N || id.z >= params.cascade_count {
+    if id.x >= N || id.y >= N || id.z >= frame.update_count {
         return;
     }
-    let c = id.z;
+    // Workgroup z indexes the cascades this step updates.
+    let c = frame.cascade_list[id.z];
     let lambda = frame.choppiness;
     // Fields that were not transformed this step are zero (e.g. no displacement at λ = 0).
     var packed = array<vec2<f32>, 4>(vec2(0.0), vec2(0.0), vec2(0.0), vec2(0.0));
@@ -52,18 +54,21 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let dz_dz = lambda * packed[3].y;
     let jacobian = (1.0 + dx_dx) * (1.0 + dz_dz) - dx_dz * dx_dz;
 
-    // Disabled foam is cleared, so re-enabling it does not bring back old foam.
-    var coverage = 0.0;
-    let at = texel_index(c, id.x, id.y);
-    if frame.foam_enabled != 0u {
-        let grown = frame.foam_growth * max(0.0, frame.foam_threshold - jacobian);
-        coverage = clamp(foam_state[at] * frame.foam_decay + grown, 0.0, 1.0);
-    }
-    foam_state[at] = coverage;
-
     let texel = vec2<i32>(id.xy);
     let layer = i32(c);
     textureStore(displacement, texel, layer, vec4(displacement_xz.x, height, displacement_xz.y, dx_dz));
     textureStore(derivatives, texel, layer, vec4(slope, dx_dx, dz_dz));
-    textureStore(foam, texel, layer, vec4(coverage, jacobian, 0.0, 0.0));
+
+    // Without foam neither the foam state nor the foam texture is touched, except on the one
+    // step after foam is turned off, which clears both (re-enabling brings back no old foam).
+    if frame.write_foam != 0u {
+        var coverage = 0.0;
+        let at = texel_index(c, id.x, id.y);
+        if frame.foam_enabled != 0u {
+            let grown = frame.foam_growth[c] * max(0.0, frame.foam_threshold - jacobian);
+            coverage = clamp(foam_state[at] * frame.foam_decay[c] + grown, 0.0, 1.0);
+        }
+        foam_state[at] = coverage;
+        textureStore(foam, texel, layer, vec4(coverage, jacobian, 0.0, 0.0));
+    }
 }

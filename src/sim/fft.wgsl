@@ -1,14 +1,15 @@
 // FFT pass: the spatial fields of every cascade, by a 2D inverse FFT of the evolved spectrum.
 //
 // Two entry points, one dispatch each, one workgroup per line of one cascade:
-// - `fft_rows` (dispatch N × cascades): evolves the spectrum of its row in registers,
+// - `fft_rows` (dispatch N × updated cascades): evolves the spectrum of its row in registers,
 //   ĥ(k⃗, t) = h₀(k⃗) e^{−iφ} + conj(h₀(−k⃗)) e^{iφ}, φ exact from integer ticks (see
 //   src/spectrum/phase.rs), builds each packed field A + iB, transforms along x and writes
 //   `fields[fft_index(c, f, x, row)]`;
-// - `fft_columns` (dispatch N × cascades): transforms every packed field along z in place.
+// - `fft_columns` (dispatch N × updated cascades): transforms every packed field along z in place.
 //
 // Packed fields f (src/reference.rs, PACKED_FIELDS): 0 = h + i ∂D_x/∂z, 1 = ∂h/∂x + i ∂h/∂z,
-// 2 = D_x + i D_z, 3 = ∂D_x/∂x + i ∂D_z/∂z. Only the first `frame.field_count` are computed.
+// 2 = D_x + i D_z, 3 = ∂D_x/∂x + i ∂D_z/∂z. Only the first `frame.field_count` are computed,
+// and only for the cascades of `frame.cascade_list` (workgroup y indexes that list).
 //
 // The transform is the radix-2 Stockham autosort FFT of src/fft.rs (`stockham_inverse`, its CPU
 // mirror), in two ping-pong lines of workgroup memory, with f64-derived twiddles e^{+2πi m/N}.
@@ -72,7 +73,7 @@ fn fft_rows(
     @builtin(local_invocation_id) local_id: vec3<u32>,
 ) {
     let row = group.x;
-    let c = group.y;
+    let c = frame.cascade_list[group.y];
     let local = local_id.x;
 
     // Evolve the invocation's bins once; keep ĥ and k⃗ in registers for every field.
@@ -105,7 +106,7 @@ fn fft_columns(
     @builtin(local_invocation_id) local_id: vec3<u32>,
 ) {
     let column = group.x;
-    let c = group.y;
+    let c = frame.cascade_list[group.y];
     let local = local_id.x;
     for (var f = 0u; f < frame.field_count; f++) {
         for (var e = 0u; e < PER_INVOCATION; e++) {

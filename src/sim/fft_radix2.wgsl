@@ -3,7 +3,7 @@
 // `OceanSettings::fft_algorithm = Radix2Baseline`; it exists so the gain of the Stockham kernel
 // (fft.wgsl) is measured, not claimed. Produces the same packed fields in `fields`.
 //
-// - `evolve` (dispatch N/8 × N/8 × 4·cascades): the packed spectra into `fields`;
+// - `evolve` (dispatch N/8 × N/8 × fields·updated cascades): the packed spectra into `fields`;
 // - `butterfly` (the same grid, 2 log₂N dispatches): one stage along the axis of `stage`,
 //   `destination[i] = source[a] + w · source[b]` with (w, a, b) from src/fft.rs `butterfly_table`.
 //   Stages ping-pong between `fields` and a scratch buffer; the count is even, so the result
@@ -33,22 +33,24 @@ struct RadixStage {
 
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
 fn evolve(@builtin(global_invocation_id) id: vec3<u32>) {
-    let f = id.z % 4u;
-    let c = id.z / 4u;
-    if id.x >= N || id.y >= N || c >= params.cascade_count || f >= frame.field_count {
+    let f = id.z % frame.field_count;
+    let slot = id.z / frame.field_count;
+    if id.x >= N || id.y >= N || slot >= frame.update_count {
         return;
     }
+    let c = frame.cascade_list[slot];
     let h = evolved_amplitude(c, id.x, id.y);
     destination[fft_index(c, f, id.x, id.y)] = packed_field(f, h, wave_vector(c, id.x, id.y));
 }
 
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
 fn butterfly(@builtin(global_invocation_id) id: vec3<u32>) {
-    let f = id.z % 4u;
-    let c = id.z / 4u;
-    if id.x >= N || id.y >= N || c >= params.cascade_count || f >= frame.field_count {
+    let f = id.z % frame.field_count;
+    let slot = id.z / frame.field_count;
+    if id.x >= N || id.y >= N || slot >= frame.update_count {
         return;
     }
+    let c = frame.cascade_list[slot];
     if pass_stage.axis == 0u {
         let fly = butterflies[pass_stage.stage * N + id.x];
         destination[fft_index(c, f, id.x, id.y)] = source[fft_index(c, f, fly.a, id.y)]

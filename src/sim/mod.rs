@@ -11,7 +11,7 @@
 //!    fields and transformed along x, one workgroup per row (evolution fused into the load);
 //! 3. `fft.wgsl`, `fft_columns`: the transform along z, one workgroup per column;
 //! 4. `assemble.wgsl`: the output textures, the Jacobian and the foam update;
-//! 5. `mips.wgsl`: one dispatch per mip level.
+//! 5. `mips.wgsl`: three mip levels of one texture per dispatch.
 //!
 //! Buffers, pipelines and bind groups are created by prepare systems (`resources.rs`); the pass
 //! system only records commands. The CPU reference of every pass is [`crate::reference`].
@@ -40,8 +40,8 @@ use std::any::TypeId;
 
 pub use passes::ocean_simulation;
 pub use resources::{
-    GpuOceanCascade, GpuOceanFrame, GpuOceanSpectrumParams, OceanBindGroups, OceanBuffers,
-    OceanPipelineIds,
+    GpuMipGroup, GpuOceanCascade, GpuOceanFrame, GpuOceanSpectrumParams, MIP_LEVELS_PER_DISPATCH,
+    OceanBindGroups, OceanBuffers, OceanMipGroup, OceanPipelineIds,
 };
 
 use crate::{
@@ -142,6 +142,8 @@ pub struct ExtractedOcean {
     pub revision: u64,
     /// Run the simulation this frame ([`OceanDemand`]).
     pub simulate: bool,
+    /// Bit c set: cascade c is resolved by some camera ([`OceanDemand::cascades`]).
+    pub needed_cascades: u32,
 }
 
 /// When the GPU simulation runs.
@@ -166,13 +168,27 @@ pub enum OceanUpdatePolicy {
 pub struct OceanDemand {
     /// Run the GPU passes this frame.
     pub simulate: bool,
+    /// Bit c set: some camera resolves waves of cascade c (see
+    /// [`OceanSettings::skip_unresolved_cascades`]); only bits of existing cascades are set, the
+    /// first cascade's always.
+    pub cascades: u32,
 }
 
 impl Default for OceanDemand {
     fn default() -> Self {
-        Self { simulate: true }
+        Self {
+            simulate: true,
+            cascades: ALL_CASCADES,
+        }
     }
 }
+
+/// [`OceanDemand::cascades`] with every cascade needed.
+pub const ALL_CASCADES: u32 = (1 << MAX_CASCADES) - 1;
+
+/// A cascade is skipped when its longest wave spans fewer than this many pixels at the nearest
+/// water a camera sees: the screen's Nyquist limit, below which a wave is only its mip average.
+pub const UNRESOLVED_PIXELS: f64 = 2.0;
 
 /// What the simulation's pass system recorded in the last frame (render world), for tests and
 /// GUIs.
@@ -182,32 +198,86 @@ pub struct OceanFrameStats {
     pub passes: u32,
     /// Dispatches recorded.
     pub dispatches: u32,
+    /// Cascades updated.
+    pub cascades: u32,
+    /// Packed complex fields transformed per updated cascade (1 to 4).
+    pub fields: u32,
+    /// Output textures written (with their mips): displacement, derivatives, and foam while
+    /// foam is on.
+    pub textures: u32,
 }
 
 /// Decides [`OceanDemand`] from the policy and what the active cameras see. Cameras only: a
 /// light's shadow view also marks the surface visible, and shadows of an unseen sea need no
-/// simulation.
+/// simulation. A cascade is needed when, for some camera that sees a surface, its longest wave
+/// spans at least [`UNRESOLVED_PIXELS`] pixels at the nearest water that camera can see (its
+/// height above the surface less the significant wave height, at least 0.5 m).
+#[allow(
+    clippy::type_complexity,
+    reason = "one query of what decides the pixel footprint"
+)]
 pub fn decide_ocean_demand(
     policy: Option<Res<OceanUpdatePolicy>>,
-    surfaces: Query<Entity, With<OceanSurface>>,
-    cameras: Query<(&Camera, &VisibleEntities)>,
+    settings: Res<OceanSettings>,
+    surfaces: Query<(Entity, &GlobalTransform), With<OceanSurface>>,
+    cameras: Query<(
+        &Camera,
+        &VisibleEntities,
+        &GlobalTransform,
+        Option<&Projection>,
+    )>,
+    mut wave_height: Local<Option<f64>>,
     mut demand: ResMut<OceanDemand>,
 ) {
-    let simulate = match policy.as_deref().copied().unwrap_or_default() {
-        OceanUpdatePolicy::Always => true,
-        OceanUpdatePolicy::WhenVisible => {
-            surfaces.is_empty()
-                || cameras.iter().any(|(camera, visible)| {
-                    camera.is_active
-                        && visible
-                            .get(TypeId::of::<Mesh3d>())
-                            .iter()
-                            .any(|e| surfaces.contains(*e))
-                })
+    let policy = policy.as_deref().copied().unwrap_or_default();
+    let mut simulate = policy == OceanUpdatePolicy::Always || surfaces.is_empty();
+    // The smallest pixel footprint at the nearest visible water over all cameras, m.
+    let mut footprint = f64::INFINITY;
+    if settings.is_changed() || wave_height.is_none() {
+        let params = settings.spectrum_params();
+        *wave_height = Some(crate::spectrum::significant_wave_height(
+            crate::spectrum::band_variance(&params, 1e-4, 1e4),
+        ));
+    }
+    let crest = wave_height.unwrap_or(0.0);
+    for (camera, visible, transform, projection) in &cameras {
+        if !camera.is_active {
+            continue;
         }
-    };
-    if demand.simulate != simulate {
-        demand.simulate = simulate;
+        let Some(surface_y) = visible
+            .get(TypeId::of::<Mesh3d>())
+            .iter()
+            .find_map(|e| surfaces.get(*e).ok())
+            .map(|(_, t)| t.translation().y)
+        else {
+            continue;
+        };
+        simulate = true;
+        let pixels = camera
+            .physical_viewport_size()
+            .map_or(1080.0, |size| f64::from(size.y.max(1)));
+        let nearest = (f64::from((transform.translation().y - surface_y).abs()) - crest).max(0.5);
+        footprint = footprint.min(match projection {
+            Some(Projection::Perspective(p)) => {
+                nearest * 2.0 * (f64::from(p.fov) * 0.5).tan() / pixels
+            }
+            Some(Projection::Orthographic(o)) => f64::from(o.area.height()) / pixels,
+            // A custom projection: assume every cascade is resolved.
+            _ => 0.0,
+        });
+    }
+    let mut cascades = (1u32 << settings.cascades.len().min(MAX_CASCADES)) - 1;
+    if settings.skip_unresolved_cascades && footprint.is_finite() && footprint > 0.0 {
+        for (c, band) in settings.cascade_bands().iter().enumerate().skip(1) {
+            let longest = std::f64::consts::TAU / band.k_min.max(1e-9);
+            if longest < UNRESOLVED_PIXELS * footprint {
+                cascades &= !(1 << c);
+            }
+        }
+    }
+    let decided = OceanDemand { simulate, cascades };
+    if *demand != decided {
+        *demand = decided;
     }
 }
 
@@ -563,6 +633,7 @@ pub fn extract_ocean(
     demand: Extract<Option<Res<OceanDemand>>>,
 ) {
     let simulate = demand.as_ref().is_none_or(|d| d.simulate);
+    let needed_cascades = demand.as_ref().map_or(ALL_CASCADES, |d| d.cascades);
     let Some(images) = images.as_ref() else {
         return;
     };
@@ -580,12 +651,14 @@ pub fn extract_ocean(
             images: (**images).clone(),
             revision,
             simulate,
+            needed_cascades,
         }
     };
     match extracted {
         Some(mut extracted) if !changed => {
             extracted.clock = **clock;
             extracted.simulate = simulate;
+            extracted.needed_cascades = needed_cascades;
         }
         Some(mut extracted) => {
             let revision = extracted.revision + 1;

@@ -72,7 +72,19 @@ pub fn ocean_simulation(
 
     let n = buffers.fft_size;
     let cascades = buffers.cascades;
+    // The cascades this step updates (round-robin, or skipped as unresolved): every dispatch
+    // but the initial spectrum's covers only these.
+    let step = buffers.step;
+    let updated = step.update_count;
+    if updated == 0 && !buffers.run_initial_spectrum {
+        return;
+    }
     let texel_groups = n.div_ceil(TEXEL_WORKGROUP_SIZE);
+    if updated > 0 {
+        stats.cascades = updated;
+        stats.fields = step.field_count;
+        stats.textures = 2 + step.write_foam;
+    }
 
     // One compute pass per stage, each a diagnostic span: with Bevy's
     // `RenderDiagnosticsPlugin` and timestamp queries, every stage's GPU time is reported as
@@ -104,6 +116,9 @@ pub fn ocean_simulation(
             pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
         });
     }
+    if updated == 0 {
+        return;
+    }
     let pipeline = |id| cache.get_compute_pipeline(id);
     match (&buffers.radix2, &bind_groups.radix2) {
         (Some(radix2), Some([to_scratch, to_fields])) => {
@@ -116,14 +131,18 @@ pub fn ocean_simulation(
             stage("ocean/fft_radix2_evolve", &mut |pass| {
                 pass.set_pipeline(radix2_evolve);
                 pass.set_bind_group(0, to_fields, &[radix2.offsets[0]]);
-                pass.dispatch_workgroups(texel_groups, texel_groups, 4 * cascades);
+                pass.dispatch_workgroups(texel_groups, texel_groups, step.field_count * updated);
             });
             stage("ocean/fft_radix2_stages", &mut |pass| {
                 pass.set_pipeline(radix2_butterfly);
                 for (i, &offset) in radix2.offsets.iter().enumerate() {
                     let group = if i % 2 == 0 { to_scratch } else { to_fields };
                     pass.set_bind_group(0, group, &[offset]);
-                    pass.dispatch_workgroups(texel_groups, texel_groups, 4 * cascades);
+                    pass.dispatch_workgroups(
+                        texel_groups,
+                        texel_groups,
+                        step.field_count * updated,
+                    );
                 }
             });
         }
@@ -136,26 +155,31 @@ pub fn ocean_simulation(
             stage("ocean/fft_rows", &mut |pass| {
                 pass.set_pipeline(fft_rows);
                 pass.set_bind_group(0, &bind_groups.fft, &[]);
-                pass.dispatch_workgroups(n, cascades, 1);
+                pass.dispatch_workgroups(n, updated, 1);
             });
             stage("ocean/fft_columns", &mut |pass| {
                 pass.set_pipeline(fft_columns);
                 pass.set_bind_group(0, &bind_groups.fft, &[]);
-                pass.dispatch_workgroups(n, cascades, 1);
+                pass.dispatch_workgroups(n, updated, 1);
             });
         }
     }
     stage("ocean/assemble", &mut |pass| {
         pass.set_pipeline(assemble);
         pass.set_bind_group(0, &bind_groups.assemble, &[]);
-        pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
+        pass.dispatch_workgroups(texel_groups, texel_groups, updated);
     });
     stage("ocean/mips", &mut |pass| {
         pass.set_pipeline(mips);
-        for (group, size) in &bind_groups.mips {
-            let groups = size.div_ceil(TEXEL_WORKGROUP_SIZE);
-            pass.set_bind_group(0, group, &[]);
-            pass.dispatch_workgroups(groups, groups, cascades);
+        // Group-major: the three textures' dispatches of one group do not depend on each
+        // other; the foam texture's are skipped on steps that do not write it.
+        let textures = if step.write_foam != 0 { 3 } else { 2 };
+        for group in &bind_groups.mips {
+            let groups = group.size.div_ceil(TEXEL_WORKGROUP_SIZE);
+            for bind_group in &group.textures[..textures] {
+                pass.set_bind_group(0, bind_group, &[]);
+                pass.dispatch_workgroups(groups, groups, updated);
+            }
         }
     });
 }

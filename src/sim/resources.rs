@@ -150,32 +150,52 @@ pub struct GpuOceanFrame {
     pub choppiness: f32,
     /// Jacobian below which foam grows.
     pub foam_threshold: f32,
-    /// Growth rate × Δt.
-    pub foam_growth: f32,
-    /// e^{−ζΔt}.
-    pub foam_decay: f32,
     /// 1 when foam is simulated.
     pub foam_enabled: u32,
-    /// Packed complex fields the FFT computes: 2 without chop (height, slopes), else 4.
+    /// Packed complex fields the FFT computes, 1 to 4 ([`OceanSettings::packed_field_count`]).
     pub field_count: u32,
+    /// Cascades updated this step (the first entries of `cascade_list`); the dispatches cover
+    /// only these.
+    pub update_count: u32,
+    /// 1 when the foam texture and its mips are written this step: while foam is on, and once
+    /// more after it is turned off, to clear it.
+    pub write_foam: u32,
+    /// The cascades updated this step, ascending.
+    pub cascade_list: UVec4,
+    /// Per cascade: growth rate × its Δt since its last update.
+    pub foam_growth: Vec4,
+    /// Per cascade: e^{−ζΔt} for its Δt since its last update.
+    pub foam_decay: Vec4,
 }
 
 impl GpuOceanFrame {
-    /// The frame values of validated settings at simulated time `seconds`, after a step `delta`.
-    pub fn new(settings: &OceanSettings, seconds: f64, delta: f64) -> Self {
-        let dt = delta.abs();
+    /// The frame values of validated settings at simulated time `seconds`, updating the
+    /// cascades of `steps`, each `(cascade, Δt since its last update)`, in ascending order.
+    pub fn new(
+        settings: &OceanSettings,
+        seconds: f64,
+        steps: &[(u32, f64)],
+        write_foam: bool,
+    ) -> Self {
         let foam = &settings.foam;
-        Self {
+        let mut frame = Self {
             ticks: time_ticks(seconds, f64::from(settings.loop_period)),
             choppiness: settings.choppiness,
             foam_threshold: foam.threshold,
-            foam_growth: (f64::from(foam.growth) * dt) as f32,
-            foam_decay: (-f64::from(foam.decay) * dt).exp() as f32,
             foam_enabled: u32::from(foam.enabled),
-            // Without chop the displacement and its derivatives are zero: skip their two
-            // transforms (packed fields 2 and 3; ∂D_x/∂z rides along with h in field 0).
-            field_count: if settings.choppiness == 0.0 { 2 } else { 4 },
+            field_count: settings.packed_field_count(),
+            update_count: steps.len().min(MAX_CASCADES) as u32,
+            write_foam: u32::from(write_foam || foam.enabled),
+            ..default()
+        };
+        for (slot, &(cascade, delta)) in steps.iter().take(MAX_CASCADES).enumerate() {
+            let c = cascade as usize % MAX_CASCADES;
+            let dt = delta.abs();
+            frame.cascade_list[slot] = cascade;
+            frame.foam_growth[c] = (f64::from(foam.growth) * dt) as f32;
+            frame.foam_decay[c] = (-f64::from(foam.decay) * dt).exp() as f32;
         }
+        frame
     }
 }
 
@@ -196,6 +216,27 @@ pub enum OceanPass {
     Radix2Evolve,
     /// `fft_radix2.wgsl`, `butterfly` (baseline FFT).
     Radix2Butterfly,
+}
+
+/// Mip levels one mips dispatch writes.
+pub const MIP_LEVELS_PER_DISPATCH: u32 = 3;
+
+/// One dispatch of the mips pass (`MipGroup` in `mips.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuMipGroup {
+    /// Levels written, 1 to [`MIP_LEVELS_PER_DISPATCH`].
+    pub levels: u32,
+    /// Texels per side of the first level written.
+    pub size: u32,
+}
+
+/// The bind groups of one group of mip levels: one per texture (displacement, derivatives,
+/// foam).
+pub struct OceanMipGroup {
+    /// Per texture: its level below the group as the source, the group's levels as targets.
+    pub textures: [BindGroup; 3],
+    /// Texels per side of the group's first level.
+    pub size: u32,
 }
 
 /// One stage of the baseline radix-2 FFT (`RadixStage` in `fft_radix2.wgsl`).
@@ -288,11 +329,11 @@ impl FromWorld for OceanPipelines {
                     ShaderStages::COMPUTE,
                     (
                         texture_2d_array(TextureSampleType::Float { filterable: false }),
-                        texture_2d_array(TextureSampleType::Float { filterable: false }),
-                        texture_2d_array(TextureSampleType::Float { filterable: false }),
                         storage(StorageTextureAccess::WriteOnly),
                         storage(StorageTextureAccess::WriteOnly),
                         storage(StorageTextureAccess::WriteOnly),
+                        uniform_buffer::<GpuOceanFrame>(false),
+                        uniform_buffer::<GpuMipGroup>(false),
                     ),
                 ),
             ),
@@ -488,9 +529,14 @@ pub struct OceanBuffers {
     pub run_initial_spectrum: bool,
     /// Run the simulation this frame ([`super::OceanDemand`]).
     pub simulate: bool,
-    /// Simulated time of the last step that ran, s: the next step's foam advances from it, so
-    /// a paused simulation resumes with the foam of the elapsed time.
-    pub last_step: Option<f64>,
+    /// Per cascade, the simulated time of its last update, s (`None`: not since the spectrum
+    /// changed). The next update's foam advances from it, so a paused or skipped cascade
+    /// resumes with the foam of the elapsed time; the most stale cascades update first.
+    pub cascade_steps: [Option<f64>; MAX_CASCADES],
+    /// The values of the last step recorded (cascades, fields, foam), for the pass system.
+    pub step: GpuOceanFrame,
+    /// The foam texture may hold foam: turning foam off then clears it once.
+    foam_written: bool,
     last_params: Option<GpuOceanSpectrumParams>,
     last_frequency_key: Option<FrequencyKey>,
     settings_revision: Option<u64>,
@@ -605,7 +651,9 @@ impl OceanBuffers {
             spectrum_pending: true,
             run_initial_spectrum: false,
             simulate: true,
-            last_step: None,
+            cascade_steps: [None; MAX_CASCADES],
+            step: GpuOceanFrame::default(),
+            foam_written: false,
             last_params: None,
             last_frequency_key: None,
             settings_revision: None,
@@ -658,19 +706,20 @@ pub fn prepare_ocean_buffers(
 
     buffers.simulate = ocean.simulate;
     if ocean.simulate {
-        // After skipped frames the step spans the time since the last one that ran, capped at
-        // five decay times (foam older than that is gone, e^-5) so one long step does not
-        // saturate the growth term.
-        let elapsed = buffers
-            .last_step
-            .map_or(ocean.clock.delta, |last| ocean.clock.seconds - last);
-        let cap = (5.0 / f64::from(settings.foam.decay)).max(ocean.clock.delta.abs());
-        let delta = elapsed.clamp(-cap, cap);
-        buffers
-            .frame
-            .set(GpuOceanFrame::new(settings, ocean.clock.seconds, delta));
+        let steps = choose_cascade_updates(buffers, &ocean);
+        let clear_foam = !settings.foam.enabled && buffers.foam_written;
+        let frame = GpuOceanFrame::new(settings, ocean.clock.seconds, &steps, clear_foam);
+        if frame.update_count > 0 {
+            buffers.foam_written = settings.foam.enabled;
+        }
+        for &(c, _) in &steps {
+            buffers.cascade_steps[c as usize] = Some(ocean.clock.seconds);
+        }
+        buffers.step = frame;
+        buffers.frame.set(frame);
         buffers.frame.write_buffer(&device, &queue);
-        buffers.last_step = Some(ocean.clock.seconds);
+    } else {
+        buffers.step.update_count = 0;
     }
 
     // Decided once the bind groups exist (`prepare_ocean_bind_groups`).
@@ -679,6 +728,39 @@ pub fn prepare_ocean_buffers(
     if let Some(fresh) = fresh {
         commands.insert_resource(fresh);
     }
+}
+
+/// The cascades this step updates, each with the simulated time since its last update.
+///
+/// Every cascade on a spectrum change and on the step that clears foam; otherwise those
+/// [`ExtractedOcean::needed_cascades`] marks, at most `cascades_per_frame` of them (0: all),
+/// the most stale first (round-robin). After skipped frames a cascade's step spans the time
+/// since its last update, capped at five foam decay times (foam older than that is gone, e^-5)
+/// so one long step does not saturate the growth term.
+fn choose_cascade_updates(buffers: &OceanBuffers, ocean: &ExtractedOcean) -> Vec<(u32, f64)> {
+    let settings = &ocean.settings;
+    let count = (buffers.cascades as usize).min(MAX_CASCADES);
+    let now = ocean.clock.seconds;
+    let force_all = buffers.spectrum_pending || (!settings.foam.enabled && buffers.foam_written);
+    let mut chosen: Vec<usize> = (0..count)
+        .filter(|&c| force_all || c == 0 || ocean.needed_cascades & (1 << c) != 0)
+        .collect();
+    let quota = settings.cascades_per_frame as usize;
+    if !force_all && quota > 0 && quota < chosen.len() {
+        // Longest wait first; never updated counts as forever; ties by index.
+        let wait = |c: usize| buffers.cascade_steps[c].map_or(f64::INFINITY, |t| (now - t).abs());
+        chosen.sort_by(|&a, &b| wait(b).total_cmp(&wait(a)).then(a.cmp(&b)));
+        chosen.truncate(quota);
+        chosen.sort_unstable();
+    }
+    let cap = (5.0 / f64::from(settings.foam.decay)).max(ocean.clock.delta.abs());
+    chosen
+        .into_iter()
+        .map(|c| {
+            let elapsed = buffers.cascade_steps[c].map_or(ocean.clock.delta, |last| now - last);
+            (c as u32, elapsed.clamp(-cap, cap))
+        })
+        .collect()
 }
 
 /// Uploads what changed of the spectrum parameters and the frequency table, and creates or
@@ -695,6 +777,7 @@ fn update_spectrum_inputs(
         buffers.spectrum_params.write_buffer(device, queue);
         buffers.last_params = Some(params);
         buffers.spectrum_pending = true;
+        buffers.cascade_steps = [None; MAX_CASCADES];
     }
 
     let key = FrequencyKey::new(settings);
@@ -739,8 +822,8 @@ pub struct OceanBindGroups {
     pub fft: BindGroup,
     /// Assembly.
     pub assemble: BindGroup,
-    /// One per mip level ≥ 1, with the level's size.
-    pub mips: Vec<(BindGroup, u32)>,
+    /// The mip levels ≥ 1 in groups of [`MIP_LEVELS_PER_DISPATCH`], in order.
+    pub mips: Vec<OceanMipGroup>,
     /// Baseline FFT: (source `fields`, target scratch) and (source scratch, target `fields`).
     pub radix2: Option<[BindGroup; 2]>,
     /// FFT size of the buffers and textures they bind.
@@ -773,6 +856,7 @@ pub fn prepare_ocean_bind_groups(
     cache: Res<PipelineCache>,
     gpu_images: Res<RenderAssets<GpuImage>>,
     device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
 ) {
     let (Some(ocean), Some(buffers)) = (ocean, buffers) else {
         commands.remove_resource::<OceanBindGroups>();
@@ -824,7 +908,7 @@ pub fn prepare_ocean_bind_groups(
     };
     if !existing.is_some_and(|groups| groups.key == key) {
         commands.insert_resource(create_bind_groups(
-            &device, &cache, &pipelines, &buffers, textures, key,
+            &device, &queue, &cache, &pipelines, &buffers, textures, key,
         ));
     }
 
@@ -840,6 +924,7 @@ pub fn prepare_ocean_bind_groups(
 
 fn create_bind_groups(
     device: &RenderDevice,
+    queue: &RenderQueue,
     cache: &PipelineCache,
     pipelines: &OceanPipelines,
     buffers: &OceanBuffers,
@@ -894,20 +979,60 @@ fn create_bind_groups(
         )),
     );
     let levels = textures[0].texture_descriptor.mip_level_count;
-    let mips = (1..levels)
-        .map(|mip| {
-            let source = textures.map(|t| view(t, mip - 1));
-            let target = textures.map(|t| view(t, mip));
-            let group = device.create_bind_group(
+    // Bound where a group at the end of the chain has fewer than three levels; never written.
+    let unused = device.create_texture(&TextureDescriptor {
+        label: Some("ocean_mips_unused_level"),
+        size: Extent3d {
+            width: 1,
+            height: 1,
+            depth_or_array_layers: buffers.cascades,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: TextureDimension::D2,
+        format: textures[0].texture_descriptor.format,
+        usage: TextureUsages::STORAGE_BINDING,
+        view_formats: &[],
+    });
+    let unused = unused.create_view(&TextureViewDescriptor {
+        label: Some("ocean_mips_unused_level"),
+        dimension: Some(TextureViewDimension::D2Array),
+        ..default()
+    });
+    let mut mips = Vec::new();
+    let mut first = 1;
+    while first < levels {
+        let count = (levels - first).min(MIP_LEVELS_PER_DISPATCH);
+        let size = (buffers.fft_size >> first).max(1);
+        let mut group_uniform = UniformBuffer::from(GpuMipGroup {
+            levels: count,
+            size,
+        });
+        group_uniform.set_label(Some("ocean_mip_group"));
+        group_uniform.write_buffer(device, queue);
+        let group_binding = group_uniform.binding().expect("just written");
+        let bind = |t: &GpuImage| {
+            let target = |i: u32| (i < count).then(|| view(t, first + i));
+            let (a, b, c) = (target(0), target(1), target(2));
+            device.create_bind_group(
                 "ocean_mips",
                 &cache.get_bind_group_layout(&pipelines.mips_layout),
                 &BindGroupEntries::sequential((
-                    &source[0], &source[1], &source[2], &target[0], &target[1], &target[2],
+                    &view(t, first - 1),
+                    a.as_ref().unwrap_or(&unused),
+                    b.as_ref().unwrap_or(&unused),
+                    c.as_ref().unwrap_or(&unused),
+                    frame(),
+                    group_binding.clone(),
                 )),
-            );
-            (group, (buffers.fft_size >> mip).max(1))
-        })
-        .collect();
+            )
+        };
+        mips.push(OceanMipGroup {
+            textures: textures.map(bind),
+            size,
+        });
+        first += count;
+    }
     let radix2 = buffers.radix2.as_ref().and_then(|radix2| {
         let stages = radix2.stages.binding()?;
         let group = |source: &Buffer, target: &Buffer| {

@@ -56,14 +56,20 @@ struct OceanFrame {
     // λ
     choppiness: f32,
     foam_threshold: f32,
-    // growth rate × Δt
-    foam_growth: f32,
-    // e^{−ζ Δt}
-    foam_decay: f32,
     // 1 when foam is simulated
     foam_enabled: u32,
-    // packed complex fields the FFT computes: 2 without chop, else 4
+    // packed complex fields the FFT computes, 1..4 (OceanSettings::packed_field_count)
     field_count: u32,
+    // cascades updated this step: the first entries of cascade_list; dispatches cover only these
+    update_count: u32,
+    // 1 when the foam texture and its mips are written this step
+    write_foam: u32,
+    // the cascades updated this step, ascending
+    cascade_list: vec4<u32>,
+    // per cascade: growth rate × its Δt since its last update
+    foam_growth: vec4<f32>,
+    // per cascade: e^{−ζ Δt}
+    foam_decay: vec4<f32>,
 }
 
 const TAU: f32 = 6.283185307179586;

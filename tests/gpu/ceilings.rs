@@ -18,9 +18,22 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-#[test]
-fn copy_bandwidth_and_empty_dispatch_ceilings() {
-    let app = GpuApp::new(|_| {});
+/// The measured ceilings of one device.
+#[derive(Clone, Copy, Debug)]
+pub struct Ceilings {
+    /// Bytes each copy moved (read, and as many written).
+    pub bytes: u64,
+    /// Buffer-to-buffer copy bandwidth, read + write, GB/s (wall clock).
+    pub copy_gbps: f64,
+    /// A compute kernel's vec4 copy, read + write, GB/s (timestamps; `None` without them).
+    pub kernel_copy_gbps: Option<f64>,
+    /// GPU time of an empty dispatch in its own pass, µs (timestamps).
+    pub empty_dispatch_us: Option<f64>,
+}
+
+/// Measures the ceilings on the app's device: 256 MiB copies on hardware (larger than any
+/// GPU's L2 cache), 8 MiB on a software adapter.
+pub fn measure(app: &GpuApp) -> Ceilings {
     let world = app.render_world();
     let device = world.resource::<RenderDevice>().wgpu_device().clone();
     let queue: &wgpu::Queue = &world.resource::<RenderQueue>().0;
@@ -166,6 +179,23 @@ fn copy_bandwidth_and_empty_dispatch_ceilings() {
     let kernel_copy = kernel_ms(&copy, (gx, gy), true);
     let empty_dispatch = kernel_ms(&empty, (1, 1), false);
 
+    Ceilings {
+        bytes,
+        copy_gbps: copy_bandwidth,
+        kernel_copy_gbps: kernel_copy.map(|ms| 2.0 * bytes as f64 / (ms * 1e-3) / 1e9),
+        empty_dispatch_us: empty_dispatch.map(|ms| ms * 1e3),
+    }
+}
+
+#[test]
+fn copy_bandwidth_and_empty_dispatch_ceilings() {
+    let app = GpuApp::new(|_| {});
+    let Ceilings {
+        bytes,
+        copy_gbps: copy_bandwidth,
+        kernel_copy_gbps,
+        empty_dispatch_us,
+    } = measure(&app);
     let info = app.adapter_info();
     println!(
         "ceilings on {} ({}): buffer copy {:.0} GB/s ({} MiB, read + write); compute vec4 copy {}; empty dispatch {}",
@@ -173,14 +203,11 @@ fn copy_bandwidth_and_empty_dispatch_ceilings() {
         info.driver_info,
         copy_bandwidth,
         bytes >> 20,
-        kernel_copy.map_or("not measured".into(), |ms| format!(
-            "{:.0} GB/s ({ms:.3} ms)",
-            2.0 * bytes as f64 / (ms * 1e-3) / 1e9
-        )),
-        empty_dispatch.map_or("not measured".into(), |ms| format!("{:.2} µs", ms * 1e3)),
+        kernel_copy_gbps.map_or("not measured".into(), |g| format!("{g:.0} GB/s")),
+        empty_dispatch_us.map_or("not measured".into(), |us| format!("{us:.2} µs")),
     );
     assert!(copy_bandwidth.is_finite() && copy_bandwidth > 0.0);
-    for ms in [kernel_copy, empty_dispatch].into_iter().flatten() {
-        assert!(ms.is_finite() && ms >= 0.0, "{ms}");
+    for value in [kernel_copy_gbps, empty_dispatch_us].into_iter().flatten() {
+        assert!(value.is_finite() && value >= 0.0, "{value}");
     }
 }

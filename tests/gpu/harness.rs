@@ -277,7 +277,8 @@ impl GpuApp {
         panic!("{what}: not ready after {max_frames} frames");
     }
 
-    fn wait_idle(&self) {
+    /// Waits until the GPU has finished everything submitted so far.
+    pub fn wait_idle(&self) {
         self.render_world()
             .resource::<RenderDevice>()
             .poll(PollType::Wait {

@@ -710,3 +710,59 @@ fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
     app.step(1);
     assert_eq!(stats(app), seen);
 }
+
+#[test]
+fn cascades_finer_than_a_pixel_are_skipped_and_resume_exactly() {
+    use crate::simulation::{REFERENCE_TOLERANCE, compare_with_reference, read};
+    use bevy_ocean::sim::{OceanDemand, OceanFrameStats};
+
+    // Default tiles 500, 85, 13 m at N = 64: cascade 1's longest wave is 31 m, cascade 2's
+    // 5.3 m. The target is 64 px high with a 45° field of view: from 500 m up one pixel at the
+    // nearest water covers about 6.4 m, so only cascade 2 is below two pixels.
+    let mut scene = Scene::default();
+    scene.settings.time_scale = 1.0;
+    scene.camera = Transform::from_xyz(0.0, 500.0, 0.0).looking_to(Vec3::NEG_Y, Vec3::X);
+    let settings = scene.settings.clone();
+    let mut rendered = render(scene);
+    let app = &mut rendered.app;
+    let stats = |app: &GpuApp| *app.render_world().resource::<OceanFrameStats>();
+    app.step(1);
+    assert_eq!(app.app.world().resource::<OceanDemand>().cascades, 0b011);
+    let high = stats(app);
+    assert_eq!(high.cascades, 2, "{high:?}");
+    let before = read(app);
+    app.step(2);
+    let after = read(app);
+    assert_eq!(
+        before.displacement.layer(2),
+        after.displacement.layer(2),
+        "a skipped cascade keeps its state"
+    );
+    assert_ne!(before.displacement.layer(1), after.displacement.layer(1));
+
+    // Switched off, or the camera back down: every cascade, at the exact time.
+    app.app
+        .world_mut()
+        .resource_mut::<OceanSettings>()
+        .skip_unresolved_cascades = false;
+    app.step(1);
+    assert_eq!(app.app.world().resource::<OceanDemand>().cascades, 0b111);
+    assert_eq!(stats(app).cascades, 3);
+    app.app
+        .world_mut()
+        .resource_mut::<OceanSettings>()
+        .skip_unresolved_cascades = true;
+    let camera = app
+        .app
+        .world_mut()
+        .query_filtered::<Entity, With<Camera3d>>()
+        .single(app.app.world())
+        .unwrap();
+    app.app
+        .world_mut()
+        .entity_mut(camera)
+        .insert(Transform::from_xyz(0.0, 6.0, 0.0).looking_to(Vec3::new(1.0, -0.25, 0.2), Vec3::Y));
+    app.step(1);
+    assert_eq!(stats(app).cascades, 3);
+    compare_with_reference(&read(app), &settings, REFERENCE_TOLERANCE);
+}

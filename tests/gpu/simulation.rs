@@ -82,10 +82,10 @@ fn relative_l2(gpu: &[f32], reference: &[f64], scale: f64) -> f64 {
 }
 
 pub(crate) struct Readback {
-    displacement: TextureData,
-    derivatives: TextureData,
-    foam: TextureData,
-    time: f64,
+    pub(crate) displacement: TextureData,
+    pub(crate) derivatives: TextureData,
+    pub(crate) foam: TextureData,
+    pub(crate) time: f64,
 }
 
 pub(crate) fn read(app: &GpuApp) -> Readback {
@@ -663,6 +663,170 @@ fn stage_times(settings: OceanSettings, frames: u32, precision: Option<OceanText
     }
 }
 
+/// Relative L2 of h, λD_x, ∂h/∂x and λ∂D_x/∂x of cascade `c` against `reference`, or of
+/// their magnitude where `computed` is false (they must then be zero).
+fn cascade_errors(
+    readback: &Readback,
+    c: u32,
+    reference: &ReferenceFields,
+    lambda: f64,
+    fields: u32,
+) -> f64 {
+    let checks = [
+        (&readback.displacement, 1, Field::Height, 1.0, 1),
+        (&readback.derivatives, 0, Field::SlopeX, 1.0, 2),
+        (&readback.displacement, 0, Field::DisplacementX, lambda, 3),
+        (&readback.derivatives, 2, Field::DxDx, lambda, 4),
+    ];
+    let mut worst: f64 = 0.0;
+    for (texture, channel, field, scale, needs) in checks {
+        let gpu = texture.channel(c, channel);
+        if fields >= needs {
+            worst = worst.max(relative_l2(&gpu, reference.get(field), scale));
+        } else {
+            assert!(
+                gpu.iter().all(|&v| v == 0.0),
+                "cascade {c}: {field:?} not computed but not zero"
+            );
+        }
+    }
+    worst
+}
+
+#[test]
+fn field_sets_compute_only_their_fields_and_foam_off_clears_once() {
+    use bevy_ocean::sim::OceanFrameStats;
+    let stats = |app: &GpuApp| *app.render_world().resource::<OceanFrameStats>();
+    let mut settings = OceanSettings {
+        foam: OceanFoamSettings {
+            enabled: false,
+            ..default()
+        },
+        ..test_settings()
+    };
+    let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+    for (fields, transforms) in [
+        (OceanFields::Height, 1),
+        (OceanFields::Slopes, 2),
+        (OceanFields::Displacement, 3),
+        (OceanFields::All, 4),
+    ] {
+        settings.fields = fields;
+        app.app.insert_resource(settings.clone());
+        app.step(1);
+        let seen = stats(&app);
+        assert_eq!(
+            (seen.fields, seen.textures),
+            (transforms, 2),
+            "{fields:?}: {seen:?}"
+        );
+        let readback = read(&app);
+        let reference = reference_fields(&settings, readback.time);
+        for (c, cascade) in reference.iter().enumerate() {
+            let error = cascade_errors(&readback, c as u32, cascade, 1.2, transforms);
+            assert!(
+                error < REFERENCE_TOLERANCE,
+                "{fields:?} cascade {c}: {error:.2e}"
+            );
+        }
+    }
+
+    // Foam needs the Jacobian: with foam on even `Height` computes everything, and writes the
+    // foam texture; a threshold above 1 grows foam everywhere.
+    settings.fields = OceanFields::Height;
+    settings.foam.enabled = true;
+    settings.foam.threshold = 2.0;
+    app.app.insert_resource(settings.clone());
+    app.step(10);
+    let seen = stats(&app);
+    assert_eq!((seen.fields, seen.textures), (4, 3), "{seen:?}");
+    let foam = read(&app).foam.channel(0, 0);
+    let covered = foam.iter().filter(|&&f| f > 0.0).count();
+    assert!(
+        covered * 10 > foam.len() * 9,
+        "{covered} of {} texels",
+        foam.len()
+    );
+
+    // Foam off: one step clears the foam texture (and every cascade's state), then neither is
+    // touched.
+    settings.foam.enabled = false;
+    app.app.insert_resource(settings.clone());
+    app.step(1);
+    assert_eq!((stats(&app).fields, stats(&app).textures), (1, 3));
+    let cleared = read(&app);
+    for c in 0..2 {
+        assert!(cleared.foam.channel(c, 0).iter().all(|&f| f == 0.0));
+    }
+    app.step(1);
+    assert_eq!((stats(&app).fields, stats(&app).textures), (1, 2));
+    // Back on without growth: no old foam comes back (the state was cleared too).
+    settings.foam.growth = 0.0;
+    settings.foam.enabled = true;
+    app.app.insert_resource(settings.clone());
+    app.step(1);
+    assert!(read(&app).foam.channel(0, 0).iter().all(|&f| f == 0.0));
+}
+
+#[test]
+fn round_robin_updates_the_most_stale_cascade_at_the_exact_time() {
+    use bevy_ocean::sim::OceanFrameStats;
+    let settings = OceanSettings {
+        cascades: [120.0, 21.0, 4.0]
+            .map(|tile_length| OceanCascade { tile_length })
+            .to_vec(),
+        cascades_per_frame: 1,
+        ..test_settings()
+    };
+    let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+    let cascades = ReferenceCascade::all(&settings);
+    let mut order = Vec::new();
+    for _ in 0..6 {
+        app.step(1);
+        let seen = *app.render_world().resource::<OceanFrameStats>();
+        assert_eq!(seen.cascades, 1, "{seen:?}");
+        let times = app.render_world().resource::<OceanBuffers>().cascade_steps;
+        let now = app.app.world().resource::<OceanClock>().seconds;
+        let updated: Vec<usize> = (0..3).filter(|&c| times[c] == Some(now)).collect();
+        assert_eq!(updated.len(), 1, "{times:?} at {now}");
+        order.push(updated[0]);
+        // Every cascade shows the exact sea of its own last update.
+        let readback = read(&app);
+        for (c, cascade) in cascades.iter().enumerate() {
+            let time = times[c].expect("updated once at least");
+            let error = cascade_errors(&readback, c as u32, &cascade.fields(time), 1.2, 4);
+            assert!(
+                error < REFERENCE_TOLERANCE,
+                "cascade {c} at {time}: {error:.2e}"
+            );
+        }
+    }
+    // In turn: each cascade waits two frames.
+    assert_eq!(order[..3], order[3..], "{order:?}");
+    let mut first = order[..3].to_vec();
+    first.sort_unstable();
+    assert_eq!(first, [0, 1, 2]);
+}
+
+/// Live wgpu buffers, texture views, and buffer and texture memory (bytes), from wgpu's
+/// internal counters (the `counters` feature of the dev-dependency). Not the texture count:
+/// wgpu-hal 29's Vulkan backend decrements it on every destruction but increments it only for
+/// imported textures; texture memory stands for the textures.
+fn live_gpu_resources(app: &GpuApp) -> [isize; 4] {
+    let counters = app
+        .render_world()
+        .resource::<bevy::render::renderer::RenderDevice>()
+        .wgpu_device()
+        .get_internal_counters();
+    let hal = &counters.hal;
+    [
+        hal.buffers.read(),
+        hal.texture_views.read(),
+        hal.buffer_memory.read(),
+        hal.texture_memory.read(),
+    ]
+}
+
 #[test]
 fn stress_random_changes_long_times_and_no_resource_growth() {
     use bevy::render::{render_asset::RenderAssets, texture::GpuImage};
@@ -679,6 +843,8 @@ fn stress_random_changes_long_times_and_no_resource_growth() {
         ..test_settings()
     };
     let mut app = ocean_app(base.clone(), Duration::from_secs_f64(1.0 / 60.0));
+    app.step(3);
+    let counters_at_start = live_gpu_resources(&app);
     let images_at_start = app.app.world().resource::<Assets<Image>>().len();
     let gpu_images_at_start = app
         .render_world()
@@ -701,6 +867,14 @@ fn stress_random_changes_long_times_and_no_resource_growth() {
             settings.fft_size = if pick(0.0, 1.0) < 0.2 { 128 } else { 64 };
             settings.foam.decay = pick(0.0, 100.0) as f32;
             settings.time_scale = pick(-10.0, 10.0) as f32;
+            settings.fields = [
+                OceanFields::Height,
+                OceanFields::Slopes,
+                OceanFields::Displacement,
+                OceanFields::All,
+            ][(pick(0.0, 4.0) as usize).min(3)];
+            settings.cascades_per_frame = (pick(0.0, 5.0) as u32).min(4);
+            settings.foam.enabled = pick(0.0, 1.0) < 0.7;
             settings.fft_algorithm = if pick(0.0, 1.0) < 0.3 {
                 OceanFftAlgorithm::Radix2Baseline
             } else {
@@ -722,8 +896,14 @@ fn stress_random_changes_long_times_and_no_resource_growth() {
             }
         }
     }
+    // Back to the starting settings: as many live GPU buffers and textures, and as much GPU
+    // memory, as at the start (wgpu's own counters: nothing leaked by the replacements).
+    app.app.insert_resource(base.clone());
+    app.step(5);
+    let counters_at_end = live_gpu_resources(&app);
+    eprintln!("live GPU resources at start {counters_at_start:?}, at end {counters_at_end:?}");
+    assert_eq!(counters_at_end, counters_at_start, "GPU resources leaked");
     // Replaced textures are freed: as many images as at the start, main and render world.
-    app.step(3);
     assert_eq!(
         app.app.world().resource::<Assets<Image>>().len(),
         images_at_start,
