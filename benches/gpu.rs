@@ -45,6 +45,8 @@
 
 #[path = "../tests/gpu/ceilings.rs"]
 mod ceilings;
+// The test harness re-exports more than the bench uses.
+#[allow(unused_imports)]
 #[path = "../tests/gpu/harness.rs"]
 mod harness;
 
@@ -65,8 +67,11 @@ use rustfft::{FftPlanner, num_complex::Complex64};
 const TILES: [f32; 4] = [1000.0, 160.0, 26.0, 4.3];
 /// The simulated time at which every configuration's fields are compared, s.
 const EVAL_TIME: f64 = 37.25;
-/// Step of the simulated clock, s.
-const TIME_STEP: f64 = 1.0 / 60.0;
+/// Step of the simulated clock, s: a power of two, so that steps from `EVAL_TIME − k·step`
+/// land on `EVAL_TIME` exactly.
+const TIME_STEP: f64 = 1.0 / 64.0;
+/// Steps run into `EVAL_TIME`: round-robin cascades are then as stale as in a running app.
+const STEPS_INTO_EVAL: u32 = 8;
 
 #[derive(Clone, Debug)]
 struct Options {
@@ -120,10 +125,19 @@ struct Config {
     fields: OceanFields,
     algorithm: OceanFftAlgorithm,
     cascades_per_frame: u32,
+    /// A quality level applied to the default settings instead of the fields above.
+    quality: Option<OceanQuality>,
 }
 
 impl Config {
     fn settings(&self) -> OceanSettings {
+        if let Some(level) = self.quality {
+            let mut settings = OceanSettings::default();
+            let full = settings.cascades.clone();
+            level.apply(&mut settings, &full, bevy_ocean::fft::MAX_FFT_SIZE);
+            settings.validate();
+            return settings;
+        }
         let mut settings = OceanSettings {
             fft_size: self.n,
             cascades: TILES[..self.cascades]
@@ -145,6 +159,9 @@ impl Config {
     }
 
     fn name(&self) -> String {
+        if let Some(level) = self.quality {
+            return format!("level {level:?} ({}x{}²)", self.cascades, self.n);
+        }
         let fields = match self.fields {
             OceanFields::Height => "h",
             OceanFields::Slopes => "h+slopes",
@@ -175,6 +192,7 @@ fn sweep(quick: bool) -> Vec<Config> {
         fields,
         algorithm: OceanFftAlgorithm::Stockham,
         cascades_per_frame: 0,
+        quality: None,
     };
     let mut configs = Vec::new();
     for &n in sizes {
@@ -199,6 +217,23 @@ fn sweep(quick: bool) -> Vec<Config> {
                 ..base(n, 4, OceanFields::All)
             });
         }
+    }
+    // The quality levels, on the default sea (tiles 500, 85, 13 m).
+    let levels: &[OceanQuality] = if quick {
+        &[OceanQuality::Low, OceanQuality::Medium]
+    } else {
+        &OceanQuality::ALL
+    };
+    for &level in levels {
+        configs.push(Config {
+            quality: Some(level),
+            cascades_per_frame: level.cascades_per_frame(),
+            ..base(
+                level.fft_size(),
+                level.max_cascades().min(3),
+                OceanFields::All,
+            )
+        });
     }
     configs
 }
@@ -325,7 +360,7 @@ fn field_errors(
     reference: &[ReferenceFields],
 ) -> Errors {
     let lambda = f64::from(settings.choppiness);
-    let (mut numerical, mut loss_sum, mut channels) = (0.0_f64, 0.0, 0.0);
+    let (mut numerical, mut loss_sum, mut channels) = (0.0_f64, 0.0_f64, 0.0_f64);
     let (mut var_h, mut mss) = (0.0, 0.0);
     for (c, fields) in reference.iter().enumerate() {
         let c = c as u32;
@@ -406,6 +441,17 @@ fn forward_fft(planner: &mut FftPlanner<f64>, values: &[f32], n: usize) -> Vec<C
 /// times, against the continuous dispersion relation and against the quantised ω the
 /// simulation uses. Steps the app.
 fn dispersion_errors(app: &mut GpuApp, settings: &OceanSettings) -> (f64, f64) {
+    // Every cascade at every one of the three times.
+    app.app.insert_resource(OceanSettings {
+        cascades_per_frame: 0,
+        ..settings.clone()
+    });
+    let result = measure_dispersion(app, settings);
+    app.app.insert_resource(settings.clone());
+    result
+}
+
+fn measure_dispersion(app: &mut GpuApp, settings: &OceanSettings) -> (f64, f64) {
     let n = settings.fft_size as usize;
     let params = settings.spectrum_params();
     let period = f64::from(settings.loop_period);
@@ -428,6 +474,9 @@ fn dispersion_errors(app: &mut GpuApp, settings: &OceanSettings) -> (f64, f64) {
                 continue;
             }
             let (i, j) = ((bin % n) as u32, (bin / n) as u32);
+            if !spectrum::bin_is_active(i, j, n as u32, band) {
+                continue;
+            }
             let k = spectrum::wave_vector(i, j, n as u32, band.tile_length).length();
             let omega = dispersion(k, &params.dispersion);
             let omega_q = quantised_omega(omega, period);
@@ -451,6 +500,7 @@ struct Row {
     step_median_us: f64,
     step_p95_us: f64,
     wall_ms: f64,
+    update_ms: f64,
     stats: OceanFrameStats,
     bytes: [f64; 4],
     minimum_bytes: f64,
@@ -477,11 +527,17 @@ fn run_config(
     reference: &[ReferenceFields],
     dispersion: Option<(f64, f64)>,
     texel_bytes: f64,
+    load: Option<(&ceilings::GpuLoad, u32)>,
 ) -> Row {
     let settings = config.settings();
     app.app.insert_resource(settings.clone());
     wait_until_ready(app, &settings);
-    app.step(warm_up);
+    for _ in 0..warm_up {
+        if let Some((load, copies)) = load {
+            load.submit(copies);
+        }
+        app.step(1);
+    }
     let names = passes(config.algorithm);
     let paths: Vec<String> = names
         .iter()
@@ -491,11 +547,23 @@ fn run_config(
     let mut step_samples = Vec::new();
     let mut last_seen: [Option<Instant>; 4] = [None; 4];
     let mut wall = Vec::new();
+    let mut cpu = Vec::new();
     let mut stats = OceanFrameStats::default();
     for _ in 0..steps {
+        if let Some((load, copies)) = load {
+            load.submit(copies);
+        }
         let start = Instant::now();
-        app.step(1);
+        app.app.update();
+        cpu.push(start.elapsed().as_secs_f64() * 1e3);
+        app.wait_idle();
         wall.push(start.elapsed().as_secs_f64() * 1e3);
+        let errors = app.render_errors();
+        assert!(
+            errors.is_empty(),
+            "{}: render errors {errors:?}",
+            config.name()
+        );
         // Round-robin varies per step: keep the step that updated the most cascades.
         let step_stats = *app.render_world().resource::<OceanFrameStats>();
         if step_stats.cascades > stats.cascades {
@@ -528,9 +596,12 @@ fn run_config(
     }
     let (step_median_us, step_p95_us) = median_p95(step_samples);
     let (wall_ms, _) = median_p95(wall);
+    let (update_ms, _) = median_p95(cpu);
 
-    // Errors at one common time (round-robin: each cascade as last updated by then).
-    step_to(app, EVAL_TIME);
+    // Errors at one common time, reached by running steps (round-robin: each cascade as last
+    // updated by then, as in a running app).
+    step_to(app, EVAL_TIME - f64::from(STEPS_INTO_EVAL - 1) * TIME_STEP);
+    app.step(STEPS_INTO_EVAL - 1);
     let readback = read(app);
     assert!(
         (readback.time - EVAL_TIME).abs() < 1e-9,
@@ -549,6 +620,7 @@ fn run_config(
         step_median_us,
         step_p95_us,
         wall_ms,
+        update_ms,
         stats,
         bytes,
         minimum_bytes,
@@ -582,11 +654,20 @@ fn mark_pareto(rows: &mut [Row], timestamps: bool) {
     }
 }
 
+/// The copy bandwidth the passes are compared with: the faster of the buffer copy (copy engine,
+/// wall clock) and the compute copy (timestamps), GB/s.
+fn bandwidth_ceiling(ceilings: &ceilings::Ceilings) -> f64 {
+    ceilings
+        .copy_gbps
+        .max(ceilings.kernel_copy_gbps.unwrap_or(0.0))
+}
+
 fn csv(rows: &[Row], ceilings: &ceilings::Ceilings) -> String {
+    let ceiling = bandwidth_ceiling(ceilings);
     let mut out = String::from(
         "config,n,cascades,fields,algorithm,cascades_per_frame,updated_cascades,packed_fields,textures,dispatches,\
          pass1_us,pass1_p95_us,pass2_us,pass2_p95_us,assemble_us,assemble_p95_us,mips_us,mips_p95_us,\
-         step_us,step_p95_us,wall_ms,pass1_gbps,pass2_gbps,assemble_gbps,mips_gbps,\
+         step_us,step_p95_us,wall_ms,update_cpu_ms,pass1_gbps,pass2_gbps,assemble_gbps,mips_gbps,\
          pass1_copy_ratio,pass2_copy_ratio,assemble_copy_ratio,mips_copy_ratio,minimum_mb,minimum_time_ratio,\
          numerical_l2,field_loss,hs_gpu_m,hs_expected_m,hs_continuous_m,mss_gpu,mss_continuous,\
          dispersion_error,dispersion_error_quantised,pareto_error,pareto\n",
@@ -612,8 +693,8 @@ fn csv(rows: &[Row], ceilings: &ceilings::Ceilings) -> String {
         }
         let _ = write!(
             out,
-            "{:.2},{:.2},{:.3},",
-            r.step_median_us, r.step_p95_us, r.wall_ms
+            "{:.2},{:.2},{:.3},{:.3},",
+            r.step_median_us, r.step_p95_us, r.wall_ms, r.update_ms
         );
         let gbps: Vec<f64> = (0..4)
             .map(|i| r.bytes[i] / (r.pass_median_us[i] * 1e-6) / 1e9)
@@ -622,9 +703,9 @@ fn csv(rows: &[Row], ceilings: &ceilings::Ceilings) -> String {
             let _ = write!(out, "{g:.1},");
         }
         for g in &gbps {
-            let _ = write!(out, "{:.3},", g / ceilings.copy_gbps);
+            let _ = write!(out, "{:.3},", g / ceiling);
         }
-        let minimum_us = r.minimum_bytes / (ceilings.copy_gbps * 1e9) * 1e6;
+        let minimum_us = r.minimum_bytes / (ceiling * 1e9) * 1e6;
         let _ = writeln!(
             out,
             "{:.3},{:.3},{:.3e},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.3e},{:.3e},{:.4e},{}",
@@ -828,6 +909,12 @@ fn main() -> ExitCode {
         },
     );
     let info = app.adapter_info();
+    let mut load = (!adapter.is_software()).then(|| ceilings::GpuLoad::new(&app));
+    if let Some(load) = &load {
+        // Clocks up before the ceilings are measured.
+        load.submit(200);
+        app.wait_idle();
+    }
     let ceilings = ceilings::measure(&app);
     let timestamps = !adapter.is_software()
         && app
@@ -861,10 +948,24 @@ fn main() -> ExitCode {
         );
     }
 
+    // On hardware, streaming copies queued ahead of every timed frame keep the GPU at the clocks
+    // it runs a game at (see `GpuLoad`): enough to outlast the frame's CPU work.
+    let load = load.take().map(|load| {
+        let copy_ms = ceilings
+            .kernel_copy_gbps
+            .map_or(1.0, |gbps| 2.0 * 268_435_456.0 / (gbps * 1e9) * 1e3);
+        let frame_ms = update_cpu_ms(&mut app, 30);
+        let copies = ((1.5 * frame_ms / copy_ms).ceil() as u32).clamp(1, 400);
+        println!(
+            "GPU load: {copies} copies of 256 MiB ({:.2} ms) queued ahead of each timed frame (frame CPU {frame_ms:.2} ms)",
+            f64::from(copies) * copy_ms
+        );
+        (load, copies)
+    });
     let configs = sweep(options.quick);
     let mut rows: Vec<Row> = Vec::new();
-    let mut reference: Option<((u32, usize), Vec<ReferenceFields>)> = None;
-    let mut dispersion_cache: Option<((u32, usize), (f64, f64))> = None;
+    let mut reference: Option<((u32, usize, bool), Vec<ReferenceFields>)> = None;
+    let mut dispersion_cache: Option<((u32, usize, bool), (f64, f64))> = None;
     let started = Instant::now();
     println!(
         "{:<28} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
@@ -882,7 +983,7 @@ fn main() -> ExitCode {
         "disp err"
     );
     for config in &configs {
-        let key = (config.n, config.cascades);
+        let key = (config.n, config.cascades, config.quality.is_some());
         let settings = config.settings();
         if reference.as_ref().is_none_or(|(k, _)| *k != key) {
             let fields = ReferenceCascade::all(&settings)
@@ -903,6 +1004,7 @@ fn main() -> ExitCode {
             &reference.as_ref().expect("computed above").1,
             cached,
             texel_bytes,
+            load.as_ref().map(|&(ref load, copies)| (load, copies)),
         );
         if cached.is_none() {
             dispersion_cache = Some((key, row.dispersion));
@@ -933,8 +1035,13 @@ fn main() -> ExitCode {
     drop(app);
     let (with_ocean, without) = ocean_cpu_cost_ms(if options.quick { 60 } else { 600 });
     println!(
-        "CPU per frame (app.update, median): {with_ocean:.3} ms with the ocean, {without:.3} ms without: the ocean costs {:.3} ms",
-        with_ocean - without
+        "CPU per frame (app.update, median): {with_ocean:.3} ms with the ocean, {without:.3} ms without: the ocean costs {:.3} ms{}",
+        with_ocean - without,
+        if adapter.is_software() {
+            " (a software rasteriser renders inside app.update: not the ocean's CPU cost)"
+        } else {
+            ""
+        }
     );
     mark_pareto(&mut rows, timestamps);
     println!(

@@ -187,6 +187,86 @@ pub fn measure(app: &GpuApp) -> Ceilings {
     }
 }
 
+/// Streaming GPU work that keeps a GPU at the clocks it runs a game frame at: an idle GPU between
+/// short bursts drops to its lowest clocks (an H200's SMs idle at 345 MHz against 1980 MHz
+/// loaded), and a benchmark of a 0.1 ms step between idle frames would measure that, not the
+/// ocean. Each `submit` queues compute copies of 256 MiB ahead of the next frame.
+pub struct GpuLoad {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    dispatch: (u32, u32),
+}
+
+impl GpuLoad {
+    /// Allocates the buffers (2 × 256 MiB) and the copy pipeline on the app's device.
+    pub fn new(app: &GpuApp) -> Self {
+        let world = app.render_world();
+        let device = world.resource::<RenderDevice>().wgpu_device().clone();
+        let queue: &wgpu::Queue = &world.resource::<RenderQueue>().0;
+        let queue = queue.clone();
+        let bytes: u64 = 256 << 20;
+        let buffer = |label| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        };
+        let (source, destination) = (buffer("load_source"), buffer("load_destination"));
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("load"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/ceilings.wgsl").into()),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("load"),
+            layout: None,
+            module: &module,
+            entry_point: Some("copy"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: source.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: destination.as_entire_binding(),
+                },
+            ],
+        });
+        let groups = (bytes / 16).div_ceil(256) as u32;
+        Self {
+            device,
+            queue,
+            pipeline,
+            bind_group,
+            dispatch: (groups.min(4096), groups.div_ceil(4096)),
+        }
+    }
+
+    /// Queues `copies` copies of 256 MiB (returns at once).
+    pub fn submit(&self, copies: u32) {
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            for _ in 0..copies {
+                pass.dispatch_workgroups(self.dispatch.0, self.dispatch.1, 1);
+            }
+        }
+        self.queue.submit([encoder.finish()]);
+    }
+}
+
 #[test]
 fn copy_bandwidth_and_empty_dispatch_ceilings() {
     let app = GpuApp::new(|_| {});
