@@ -70,6 +70,8 @@ const EVAL_TIME: f64 = 37.25;
 /// Step of the simulated clock, s: a power of two, so that steps from `EVAL_TIME − k·step`
 /// land on `EVAL_TIME` exactly.
 const TIME_STEP: f64 = 1.0 / 64.0;
+/// Bytes of each copy of the clock-keeping load (`ceilings::GpuLoad`): larger than any L2.
+const LOAD_BYTES: u64 = 256 << 20;
 /// Steps run into `EVAL_TIME`: round-robin cascades are then as stale as in a running app.
 const STEPS_INTO_EVAL: u32 = 8;
 
@@ -467,8 +469,8 @@ fn measure_dispersion(app: &mut GpuApp, settings: &OceanSettings) -> (f64, f64) 
             let h = read(app).displacement.channel(c as u32, 1);
             spectra.push(forward_fft(&mut planner, &h, n));
         }
-        for bin in 0..n * n {
-            let (s0, s1, s2) = (spectra[0][bin], spectra[1][bin], spectra[2][bin]);
+        let triples = spectra[0].iter().zip(&spectra[1]).zip(&spectra[2]);
+        for (bin, ((&s0, &s1), &s2)) in triples.enumerate() {
             let energy = (s0.norm_sqr() + s1.norm_sqr() + s2.norm_sqr()) / 3.0;
             if energy == 0.0 || s1.norm_sqr() < 1e-6 * energy {
                 continue;
@@ -519,16 +521,29 @@ fn wait_until_ready(app: &mut GpuApp, settings: &OceanSettings) {
     });
 }
 
+/// How every configuration is run.
+struct Run<'a> {
+    warm_up: u32,
+    steps: u32,
+    /// Bytes per output texel.
+    texel_bytes: f64,
+    /// The clock-keeping load and its copies per frame (hardware only).
+    load: Option<(&'a ceilings::GpuLoad, u32)>,
+}
+
 fn run_config(
     app: &mut GpuApp,
     config: &Config,
-    warm_up: u32,
-    steps: u32,
+    run: &Run,
     reference: &[ReferenceFields],
     dispersion: Option<(f64, f64)>,
-    texel_bytes: f64,
-    load: Option<(&ceilings::GpuLoad, u32)>,
 ) -> Row {
+    let Run {
+        warm_up,
+        steps,
+        texel_bytes,
+        load,
+    } = *run;
     let settings = config.settings();
     app.app.insert_resource(settings.clone());
     wait_until_ready(app, &settings);
@@ -909,7 +924,7 @@ fn main() -> ExitCode {
         },
     );
     let info = app.adapter_info();
-    let mut load = (!adapter.is_software()).then(|| ceilings::GpuLoad::new(&app));
+    let mut load = (!adapter.is_software()).then(|| ceilings::GpuLoad::new(&app, LOAD_BYTES));
     if let Some(load) = &load {
         // Clocks up before the ceilings are measured.
         load.submit(200);
@@ -953,7 +968,7 @@ fn main() -> ExitCode {
     let load = load.take().map(|load| {
         let copy_ms = ceilings
             .kernel_copy_gbps
-            .map_or(1.0, |gbps| 2.0 * 268_435_456.0 / (gbps * 1e9) * 1e3);
+            .map_or(1.0, |gbps| 2.0 * LOAD_BYTES as f64 / (gbps * 1e9) * 1e3);
         let frame_ms = update_cpu_ms(&mut app, 30);
         let copies = ((1.5 * frame_ms / copy_ms).ceil() as u32).clamp(1, 400);
         println!(
@@ -964,8 +979,16 @@ fn main() -> ExitCode {
     });
     let configs = sweep(options.quick);
     let mut rows: Vec<Row> = Vec::new();
-    let mut reference: Option<((u32, usize, bool), Vec<ReferenceFields>)> = None;
-    let mut dispersion_cache: Option<((u32, usize, bool), (f64, f64))> = None;
+    // Keyed by (N, cascades, quality level): what the reference and dispersion depend on.
+    type Key = (u32, usize, bool);
+    let mut reference: Option<(Key, Vec<ReferenceFields>)> = None;
+    let mut dispersion_cache: Option<(Key, (f64, f64))> = None;
+    let run = Run {
+        warm_up,
+        steps,
+        texel_bytes,
+        load: load.as_ref().map(|(load, copies)| (load, *copies)),
+    };
     let started = Instant::now();
     println!(
         "{:<28} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
@@ -999,12 +1022,9 @@ fn main() -> ExitCode {
         let row = run_config(
             &mut app,
             config,
-            warm_up,
-            steps,
+            &run,
             &reference.as_ref().expect("computed above").1,
             cached,
-            texel_bytes,
-            load.as_ref().map(|&(ref load, copies)| (load, copies)),
         );
         if cached.is_none() {
             dispersion_cache = Some((key, row.dispersion));

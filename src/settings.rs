@@ -134,13 +134,14 @@ pub enum OceanFftAlgorithm {
 pub enum OceanFields {
     /// The height h (`displacement.g`): one packed FFT per cascade.
     Height,
-    /// + the slopes ∂h/∂x, ∂h/∂z (`derivatives.rg`), for normals of a height field: two.
+    /// The height and the slopes ∂h/∂x, ∂h/∂z (`derivatives.rg`), for normals of a height
+    /// field: two.
     Slopes,
-    /// + the choppy horizontal displacement λD (`displacement.rb`) and λ∂D_x/∂z
-    /// (`displacement.a`): three.
+    /// Height, slopes, the choppy horizontal displacement λD (`displacement.rb`) and
+    /// λ∂D_x/∂z (`displacement.a`): three.
     Displacement,
-    /// + the displacement derivatives λ∂D_x/∂x, λ∂D_z/∂z (`derivatives.ba`), the exact normal of
-    /// the choppy surface and its Jacobian: four. The default.
+    /// Everything, with the displacement derivatives λ∂D_x/∂x, λ∂D_z/∂z (`derivatives.ba`):
+    /// the exact normal of the choppy surface and its Jacobian: four. The default.
     #[default]
     All,
 }

@@ -190,7 +190,7 @@ pub fn measure(app: &GpuApp) -> Ceilings {
 /// Streaming GPU work that keeps a GPU at the clocks it runs a game frame at: an idle GPU between
 /// short bursts drops to its lowest clocks (an H200's SMs idle at 345 MHz against 1980 MHz
 /// loaded), and a benchmark of a 0.1 ms step between idle frames would measure that, not the
-/// ocean. Each `submit` queues compute copies of 256 MiB ahead of the next frame.
+/// ocean. Each `submit` queues compute copies ahead of the next frame.
 pub struct GpuLoad {
     device: wgpu::Device,
     queue: wgpu::Queue,
@@ -200,13 +200,13 @@ pub struct GpuLoad {
 }
 
 impl GpuLoad {
-    /// Allocates the buffers (2 × 256 MiB) and the copy pipeline on the app's device.
-    pub fn new(app: &GpuApp) -> Self {
+    /// Allocates two buffers of `bytes` (a multiple of 16) and the copy pipeline on the app's
+    /// device.
+    pub fn new(app: &GpuApp, bytes: u64) -> Self {
         let world = app.render_world();
         let device = world.resource::<RenderDevice>().wgpu_device().clone();
         let queue: &wgpu::Queue = &world.resource::<RenderQueue>().0;
         let queue = queue.clone();
-        let bytes: u64 = 256 << 20;
         let buffer = |label| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -252,7 +252,7 @@ impl GpuLoad {
         }
     }
 
-    /// Queues `copies` copies of 256 MiB (returns at once).
+    /// Queues `copies` copies (returns at once).
     pub fn submit(&self, copies: u32) {
         let mut encoder = self.device.create_command_encoder(&Default::default());
         {
@@ -287,6 +287,10 @@ fn copy_bandwidth_and_empty_dispatch_ceilings() {
         empty_dispatch_us.map_or("not measured".into(), |us| format!("{us:.2} µs")),
     );
     assert!(copy_bandwidth.is_finite() && copy_bandwidth > 0.0);
+    // The benchmark's clock-keeping load runs cleanly.
+    GpuLoad::new(&app, 1 << 20).submit(3);
+    app.wait_idle();
+    assert!(app.render_errors().is_empty(), "{:?}", app.render_errors());
     for value in [kernel_copy_gbps, empty_dispatch_us].into_iter().flatten() {
         assert!(value.is_finite() && value >= 0.0, "{value}");
     }
