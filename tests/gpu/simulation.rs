@@ -830,7 +830,7 @@ fn live_gpu_resources(app: &GpuApp) -> [isize; 4] {
 #[test]
 fn stress_random_changes_long_times_and_no_resource_growth() {
     use bevy::render::{render_asset::RenderAssets, texture::GpuImage};
-    // Bounded for CI: 600 steps on lavapipe with a change every 5 steps.
+    // Bounded for CI: 2000 steps on lavapipe with a change every 5 steps.
     let mut state = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = move || {
         state ^= state << 13;
@@ -851,7 +851,7 @@ fn stress_random_changes_long_times_and_no_resource_growth() {
         .resource::<RenderAssets<GpuImage>>()
         .iter()
         .count();
-    for step in 0..600u32 {
+    for step in 0..2000u32 {
         if step % 5 == 0 {
             let mut pick = |lo: f64, hi: f64| lo + (hi - lo) * next();
             let mut settings = base.clone();
@@ -885,7 +885,7 @@ fn stress_random_changes_long_times_and_no_resource_growth() {
             app.app.world_mut().resource_mut::<OceanClock>().seconds = pick(0.0, 30.0 * 86_400.0);
         }
         app.step(1);
-        if step % 50 == 49 {
+        if step % 100 == 99 {
             let readback = read(&app);
             for texture in [
                 &readback.displacement,
