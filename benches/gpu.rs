@@ -1,6 +1,6 @@
 //! GPU benchmark: run time against error of the simulation (issue #6).
 //!
-//! `cargo bench --bench gpu [-- --quick] [--out DIR] [--steps N]`
+//! `cargo bench --bench gpu [-- --quick] [--out DIR] [--steps N] [--only NAME,NAME]`
 //!
 //! Runs the simulation headless (the GPU test harness's app: `tests/gpu/harness.rs`) over FFT
 //! sizes N, cascade counts, the field sets of [`OceanFields`] (height; + slopes; + choppy
@@ -57,7 +57,7 @@ use bevy_ocean::{
     prelude::*,
     reference::{Field, ReferenceCascade, ReferenceFields},
     settings::OceanFields,
-    sim::{OceanBuffers, OceanFrameStats, OceanImages},
+    sim::{OceanBuffers, OceanFrameStats, OceanImages, OceanPassTiming},
     spectrum::{self, dispersion::dispersion, phase::quantised_omega},
 };
 use harness::{GpuApp, GpuAppOptions, TextureData, chosen_adapter};
@@ -80,6 +80,8 @@ struct Options {
     quick: bool,
     out: PathBuf,
     steps: Option<u32>,
+    /// Run only configurations whose name contains one of these.
+    only: Vec<String>,
 }
 
 fn parse_args() -> Result<Options, String> {
@@ -89,6 +91,7 @@ fn parse_args() -> Result<Options, String> {
         quick: false,
         out: target.join("gpu-bench"),
         steps: None,
+        only: Vec::new(),
     };
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
@@ -98,6 +101,10 @@ fn parse_args() -> Result<Options, String> {
             "--bench" => {}
             "--out" => {
                 options.out = args.next().ok_or("--out needs a directory")?.into();
+            }
+            "--only" => {
+                let value = args.next().ok_or("--only needs comma-separated names")?;
+                options.only = value.split(',').map(|v| v.trim().to_string()).collect();
             }
             "--steps" => {
                 let value = args.next().ok_or("--steps needs a number")?;
@@ -111,7 +118,7 @@ fn parse_args() -> Result<Options, String> {
             }
             other => {
                 return Err(format!(
-                    "unknown argument {other:?} (expected --quick, --out DIR, --steps N)"
+                    "unknown argument {other:?} (expected --quick, --out DIR, --steps N, --only NAMES)"
                 ));
             }
         }
@@ -129,6 +136,8 @@ struct Config {
     cascades_per_frame: u32,
     /// A quality level applied to the default settings instead of the fields above.
     quality: Option<OceanQuality>,
+    /// Time only the whole step (`OceanPassTiming::Step`), no span per pass.
+    step_timing_only: bool,
 }
 
 impl Config {
@@ -177,6 +186,9 @@ impl Config {
         if self.cascades_per_frame > 0 {
             let _ = write!(name, " rr{}", self.cascades_per_frame);
         }
+        if self.step_timing_only {
+            name.push_str(" step-span");
+        }
         name
     }
 }
@@ -195,6 +207,7 @@ fn sweep(quick: bool) -> Vec<Config> {
         algorithm: OceanFftAlgorithm::Stockham,
         cascades_per_frame: 0,
         quality: None,
+        step_timing_only: false,
     };
     let mut configs = Vec::new();
     for &n in sizes {
@@ -219,6 +232,19 @@ fn sweep(quick: bool) -> Vec<Config> {
                 ..base(n, 4, OceanFields::All)
             });
         }
+    }
+    // What the per-pass spans (and their pipeline-statistics queries) cost: the same steps timed
+    // by one span around the whole step only.
+    let spans: &[(u32, usize)] = if quick {
+        &[(64, 4)]
+    } else {
+        &[(64, 4), (256, 3), (512, 4), (1024, 4)]
+    };
+    for &(n, cascades) in spans {
+        configs.push(Config {
+            step_timing_only: true,
+            ..base(n, cascades, OceanFields::All)
+        });
     }
     // The quality levels, on the default sea (tiles 500, 85, 13 m).
     let levels: &[OceanQuality] = if quick {
@@ -503,6 +529,8 @@ struct Row {
     step_p95_us: f64,
     wall_ms: f64,
     update_ms: f64,
+    /// Median of the span around the whole step (`render/ocean`), µs.
+    span_us: f64,
     stats: OceanFrameStats,
     bytes: [f64; 4],
     minimum_bytes: f64,
@@ -546,6 +574,12 @@ fn run_config(
     } = *run;
     let settings = config.settings();
     app.app.insert_resource(settings.clone());
+    app.render_world_mut()
+        .insert_resource(if config.step_timing_only {
+            OceanPassTiming::Step
+        } else {
+            OceanPassTiming::PerPass
+        });
     wait_until_ready(app, &settings);
     for _ in 0..warm_up {
         if let Some((load, copies)) = load {
@@ -559,6 +593,8 @@ fn run_config(
         .map(|p| format!("render/ocean/{p}/elapsed_gpu"))
         .collect();
     let mut samples: [Vec<f64>; 4] = Default::default();
+    let mut span_samples = Vec::new();
+    let mut span_seen: Option<Instant> = None;
     let mut step_samples = Vec::new();
     let mut last_seen: [Option<Instant>; 4] = [None; 4];
     let mut wall = Vec::new();
@@ -603,15 +639,30 @@ fn run_config(
         if let [Some(a), Some(b), Some(c), Some(d)] = fresh {
             step_samples.push(a + b + c + d);
         }
+        if let Some(measurement) = store
+            .iter()
+            .find(|d| d.path().as_str() == "render/ocean/elapsed_gpu")
+            .and_then(|d| d.measurement())
+            && span_seen != Some(measurement.time)
+        {
+            span_seen = Some(measurement.time);
+            span_samples.push(measurement.value * 1e3);
+        }
     }
     let mut pass_median_us = [f64::NAN; 4];
     let mut pass_p95_us = [f64::NAN; 4];
+    if config.step_timing_only {
+        // The store keeps the per-pass diagnostics of earlier configurations: not this one's.
+        samples = Default::default();
+        step_samples.clear();
+    }
     for i in 0..4 {
         (pass_median_us[i], pass_p95_us[i]) = median_p95(std::mem::take(&mut samples[i]));
     }
     let (step_median_us, step_p95_us) = median_p95(step_samples);
     let (wall_ms, _) = median_p95(wall);
     let (update_ms, _) = median_p95(cpu);
+    let (span_us, _) = median_p95(span_samples);
 
     // Errors at one common time, reached by running steps (round-robin: each cascade as last
     // updated by then, as in a running app).
@@ -636,6 +687,7 @@ fn run_config(
         step_p95_us,
         wall_ms,
         update_ms,
+        span_us,
         stats,
         bytes,
         minimum_bytes,
@@ -650,6 +702,8 @@ fn run_config(
 fn time_axis(row: &Row, timestamps: bool) -> f64 {
     if timestamps && row.step_median_us.is_finite() {
         row.step_median_us
+    } else if timestamps && row.span_us.is_finite() {
+        row.span_us
     } else {
         row.wall_ms * 1e3
     }
@@ -682,7 +736,7 @@ fn csv(rows: &[Row], ceilings: &ceilings::Ceilings) -> String {
     let mut out = String::from(
         "config,n,cascades,fields,algorithm,cascades_per_frame,updated_cascades,packed_fields,textures,dispatches,\
          pass1_us,pass1_p95_us,pass2_us,pass2_p95_us,assemble_us,assemble_p95_us,mips_us,mips_p95_us,\
-         step_us,step_p95_us,wall_ms,update_cpu_ms,pass1_gbps,pass2_gbps,assemble_gbps,mips_gbps,\
+         step_us,step_p95_us,step_span_us,wall_ms,update_cpu_ms,pass1_gbps,pass2_gbps,assemble_gbps,mips_gbps,\
          pass1_copy_ratio,pass2_copy_ratio,assemble_copy_ratio,mips_copy_ratio,minimum_mb,minimum_time_ratio,\
          numerical_l2,field_loss,hs_gpu_m,hs_expected_m,hs_continuous_m,mss_gpu,mss_continuous,\
          dispersion_error,dispersion_error_quantised,pareto_error,pareto\n",
@@ -708,8 +762,8 @@ fn csv(rows: &[Row], ceilings: &ceilings::Ceilings) -> String {
         }
         let _ = write!(
             out,
-            "{:.2},{:.2},{:.3},{:.3},",
-            r.step_median_us, r.step_p95_us, r.wall_ms, r.update_ms
+            "{:.2},{:.2},{:.2},{:.3},{:.3},",
+            r.step_median_us, r.step_p95_us, r.span_us, r.wall_ms, r.update_ms
         );
         let gbps: Vec<f64> = (0..4)
             .map(|i| r.bytes[i] / (r.pass_median_us[i] * 1e-6) / 1e9)
@@ -977,7 +1031,17 @@ fn main() -> ExitCode {
         );
         (load, copies)
     });
-    let configs = sweep(options.quick);
+    let mut configs = sweep(options.quick);
+    if !options.only.is_empty() {
+        configs.retain(|c| options.only.iter().any(|o| c.name().contains(o.as_str())));
+        if configs.is_empty() {
+            eprintln!(
+                "gpu bench: --only {:?} matches no configuration",
+                options.only
+            );
+            return ExitCode::from(2);
+        }
+    }
     let mut rows: Vec<Row> = Vec::new();
     // Keyed by (N, cascades, quality level): what the reference and dispersion depend on.
     type Key = (u32, usize, bool);
@@ -991,7 +1055,7 @@ fn main() -> ExitCode {
     };
     let started = Instant::now();
     println!(
-        "{:<28} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "{:<30} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "config",
         "pass1 µs",
         "pass2 µs",
@@ -999,6 +1063,7 @@ fn main() -> ExitCode {
         "mips µs",
         "step µs",
         "p95 µs",
+        "span µs",
         "wall ms",
         "num L2",
         "Hs err",
@@ -1031,7 +1096,7 @@ fn main() -> ExitCode {
         }
         let e = &row.errors;
         println!(
-            "{:<28} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>9.1} {:>9.2} {:>9.1e} {:>9.4} {:>9.4} {:>9.1e}",
+            "{:<30} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1e} {:>9.4} {:>9.4} {:>9.1e}",
             config.name(),
             row.pass_median_us[0],
             row.pass_median_us[1],
@@ -1039,6 +1104,7 @@ fn main() -> ExitCode {
             row.pass_median_us[3],
             row.step_median_us,
             row.step_p95_us,
+            row.span_us,
             row.wall_ms,
             e.numerical,
             (e.hs_gpu - e.hs_continuous).abs() / e.hs_continuous,

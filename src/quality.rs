@@ -314,7 +314,8 @@ pub fn ocean_pass_times_ms(store: &DiagnosticsStore) -> Vec<(String, f64)> {
 }
 
 /// The ocean simulation's GPU time per frame, ms: the sum of [`ocean_pass_times_ms`] without
-/// the initial spectrum (it runs only on changes); None when no pass was measured lately.
+/// the initial spectrum (it runs only on changes), or the whole step's span where passes are not
+/// timed ([`crate::sim::OceanPassTiming::Step`]); None when nothing was measured.
 pub fn ocean_gpu_time_ms(store: &DiagnosticsStore) -> Option<f64> {
     let passes = ocean_pass_times_ms(store);
     let per_frame: Vec<f64> = passes
@@ -322,7 +323,14 @@ pub fn ocean_gpu_time_ms(store: &DiagnosticsStore) -> Option<f64> {
         .filter(|(pass, _)| pass != "initial_spectrum")
         .map(|(_, ms)| *ms)
         .collect();
-    (!per_frame.is_empty()).then(|| per_frame.iter().sum())
+    if !per_frame.is_empty() {
+        return Some(per_frame.iter().sum());
+    }
+    // `OceanPassTiming::Step`: only the span around the whole step.
+    store
+        .iter()
+        .find(|d| d.path().as_str() == "render/ocean/elapsed_gpu")
+        .and_then(|d| d.smoothed())
 }
 
 fn apply_ocean_quality(

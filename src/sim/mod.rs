@@ -207,6 +207,20 @@ pub struct OceanFrameStats {
     pub textures: u32,
 }
 
+/// How finely the simulation's GPU time is measured, with Bevy's `RenderDiagnosticsPlugin`. A
+/// render-world resource: insert it into the render app (`app.sub_app_mut(RenderApp)`).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum OceanPassTiming {
+    /// A span per pass (`render/ocean/<pass>`), and the whole step (`render/ocean`). The
+    /// default (the panel shows every pass). A pass span also opens a pipeline-statistics query
+    /// where the GPU has them, which costs GPU time of its own.
+    #[default]
+    PerPass,
+    /// Only the whole step, `render/ocean`: timestamps on the command encoder around the
+    /// passes, nothing inside them.
+    Step,
+}
+
 /// Decides [`OceanDemand`] from the policy and what the active cameras see. Cameras only: a
 /// light's shadow view also marks the surface visible, and shadows of an unseen sea need no
 /// simulation. A cascade is needed when, for some camera that sees a surface, its longest wave

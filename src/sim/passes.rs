@@ -12,7 +12,7 @@ use bevy::{
 };
 
 use super::{
-    OceanFrameStats,
+    OceanFrameStats, OceanPassTiming,
     resources::{OceanBindGroups, OceanBuffers, OceanPipelineIds, TEXEL_WORKGROUP_SIZE},
 };
 
@@ -37,14 +37,36 @@ impl Dispatcher<'_, '_> {
     }
 }
 
+/// The FFT pipelines of the algorithm in use, resolved before anything is recorded.
+enum FftPipelines<'a> {
+    Stockham {
+        rows: &'a ComputePipeline,
+        columns: &'a ComputePipeline,
+    },
+    Radix2 {
+        evolve: &'a ComputePipeline,
+        butterfly: &'a ComputePipeline,
+        offsets: &'a [u32],
+        to_scratch: &'a BindGroup,
+        to_fields: &'a BindGroup,
+    },
+}
+
 /// Initial spectrum (when pending), FFT rows, FFT columns, assembly and mips: one compute pass
-/// each, in this order (wgpu synchronises their storage dependencies).
+/// each, in this order (wgpu synchronises their storage dependencies). With Bevy's render
+/// diagnostics the whole step is the span `ocean` (timestamps on the encoder) and, with
+/// [`OceanPassTiming::PerPass`], every pass a span inside it, `ocean/<pass>`.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a pass system takes what it records"
+)]
 pub fn ocean_simulation(
     mut ctx: RenderContext,
     ids: Option<Res<OceanPipelineIds>>,
     buffers: Option<Res<OceanBuffers>>,
     bind_groups: Option<Res<OceanBindGroups>>,
     cache: Res<PipelineCache>,
+    timing: Option<Res<OceanPassTiming>>,
     mut stats: ResMut<OceanFrameStats>,
 ) {
     *stats = OceanFrameStats::default();
@@ -58,10 +80,11 @@ pub fn ocean_simulation(
     if ids.fft_size != buffers.fft_size || bind_groups.fft_size != buffers.fft_size {
         return;
     }
+    let pipeline = |id| cache.get_compute_pipeline(id);
     let (Some(initial_spectrum), Some(assemble), Some(mips)) = (
-        cache.get_compute_pipeline(ids.initial_spectrum),
-        cache.get_compute_pipeline(ids.assemble),
-        cache.get_compute_pipeline(ids.mips),
+        pipeline(ids.initial_spectrum),
+        pipeline(ids.assemble),
+        pipeline(ids.mips),
     ) else {
         return;
     };
@@ -69,6 +92,29 @@ pub fn ocean_simulation(
     if buffers.spectrum_pending {
         return;
     }
+    let fft = match (&buffers.radix2, &bind_groups.radix2) {
+        (Some(radix2), Some([to_scratch, to_fields])) => {
+            let (Some(evolve), Some(butterfly)) =
+                (pipeline(ids.radix2_evolve), pipeline(ids.radix2_butterfly))
+            else {
+                return;
+            };
+            FftPipelines::Radix2 {
+                evolve,
+                butterfly,
+                offsets: &radix2.offsets,
+                to_scratch,
+                to_fields,
+            }
+        }
+        _ => {
+            let (Some(rows), Some(columns)) = (pipeline(ids.fft_rows), pipeline(ids.fft_columns))
+            else {
+                return;
+            };
+            FftPipelines::Stockham { rows, columns }
+        }
+    };
 
     let n = buffers.fft_size;
     let cascades = buffers.cascades;
@@ -85,57 +131,81 @@ pub fn ocean_simulation(
         stats.fields = step.field_count;
         stats.textures = 2 + step.write_foam;
     }
+    let per_pass = timing.as_deref().copied().unwrap_or_default() == OceanPassTiming::PerPass;
 
-    // One compute pass per stage, each a diagnostic span: with Bevy's
-    // `RenderDiagnosticsPlugin` and timestamp queries, every stage's GPU time is reported as
-    // `ocean/<stage>`.
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let encoder = ctx.command_encoder();
-    let stats = &mut *stats;
-    let mut stage = |name: &'static str, record: &mut dyn FnMut(&mut Dispatcher)| {
-        let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
-            label: Some(name),
-            timestamp_writes: None,
-        });
-        let span = diagnostics.pass_span(&mut pass, name);
-        let mut dispatcher = Dispatcher {
-            pass: &mut pass,
-            dispatches: 0,
-        };
-        record(&mut dispatcher);
-        stats.passes += 1;
-        stats.dispatches += dispatcher.dispatches;
-        span.end(&mut pass);
-    };
-
-    if buffers.run_initial_spectrum {
-        stage("ocean/initial_spectrum", &mut |pass| {
-            pass.set_pipeline(initial_spectrum);
-            pass.set_bind_group(0, &bind_groups.initial_spectrum, &[]);
-            pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
-        });
-    }
-    if updated == 0 {
-        return;
-    }
-    let pipeline = |id| cache.get_compute_pipeline(id);
-    match (&buffers.radix2, &bind_groups.radix2) {
-        (Some(radix2), Some([to_scratch, to_fields])) => {
-            let (Some(radix2_evolve), Some(radix2_butterfly)) =
-                (pipeline(ids.radix2_evolve), pipeline(ids.radix2_butterfly))
-            else {
-                return;
+    let step_span = diagnostics.time_span(encoder, "ocean");
+    {
+        let stats = &mut *stats;
+        let mut stage = |name: &'static str, record: &mut dyn FnMut(&mut Dispatcher)| {
+            let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+                label: Some(name),
+                timestamp_writes: None,
+            });
+            // Nested in the step's span: reported as `ocean/<pass>`.
+            let span = per_pass.then(|| {
+                diagnostics.pass_span(&mut pass, name.strip_prefix("ocean/").unwrap_or(name))
+            });
+            let mut dispatcher = Dispatcher {
+                pass: &mut pass,
+                dispatches: 0,
             };
+            record(&mut dispatcher);
+            stats.passes += 1;
+            stats.dispatches += dispatcher.dispatches;
+            if let Some(span) = span {
+                span.end(&mut pass);
+            }
+        };
+
+        if buffers.run_initial_spectrum {
+            stage("ocean/initial_spectrum", &mut |pass| {
+                pass.set_pipeline(initial_spectrum);
+                pass.set_bind_group(0, &bind_groups.initial_spectrum, &[]);
+                pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
+            });
+        }
+        if updated > 0 {
+            record_step(&mut stage, &fft, step, &bind_groups, assemble, mips, n);
+        }
+    }
+    step_span.end(encoder);
+}
+
+/// Records one compute pass: its name and what it dispatches.
+type Stage<'s> = dyn FnMut(&'static str, &mut dyn FnMut(&mut Dispatcher)) + 's;
+
+/// The FFT, assembly and mips passes of the updated cascades.
+fn record_step(
+    stage: &mut Stage,
+    fft: &FftPipelines,
+    step: super::GpuOceanFrame,
+    bind_groups: &OceanBindGroups,
+    assemble: &ComputePipeline,
+    mips: &ComputePipeline,
+    n: u32,
+) {
+    let updated = step.update_count;
+    let texel_groups = n.div_ceil(TEXEL_WORKGROUP_SIZE);
+    match *fft {
+        FftPipelines::Radix2 {
+            evolve,
+            butterfly,
+            offsets,
+            to_scratch,
+            to_fields,
+        } => {
             // The baseline: evolve, then one dispatch per stage per axis, ping-ponging.
             stage("ocean/fft_radix2_evolve", &mut |pass| {
-                pass.set_pipeline(radix2_evolve);
-                pass.set_bind_group(0, to_fields, &[radix2.offsets[0]]);
+                pass.set_pipeline(evolve);
+                pass.set_bind_group(0, to_fields, &[offsets[0]]);
                 pass.dispatch_workgroups(texel_groups, texel_groups, step.field_count * updated);
             });
             stage("ocean/fft_radix2_stages", &mut |pass| {
-                pass.set_pipeline(radix2_butterfly);
-                for (i, &offset) in radix2.offsets.iter().enumerate() {
+                pass.set_pipeline(butterfly);
+                for (i, &offset) in offsets.iter().enumerate() {
                     let group = if i % 2 == 0 { to_scratch } else { to_fields };
                     pass.set_bind_group(0, group, &[offset]);
                     pass.dispatch_workgroups(
@@ -146,19 +216,14 @@ pub fn ocean_simulation(
                 }
             });
         }
-        _ => {
-            let (Some(fft_rows), Some(fft_columns)) =
-                (pipeline(ids.fft_rows), pipeline(ids.fft_columns))
-            else {
-                return;
-            };
+        FftPipelines::Stockham { rows, columns } => {
             stage("ocean/fft_rows", &mut |pass| {
-                pass.set_pipeline(fft_rows);
+                pass.set_pipeline(rows);
                 pass.set_bind_group(0, &bind_groups.fft, &[]);
                 pass.dispatch_workgroups(n, updated, 1);
             });
             stage("ocean/fft_columns", &mut |pass| {
-                pass.set_pipeline(fft_columns);
+                pass.set_pipeline(columns);
                 pass.set_bind_group(0, &bind_groups.fft, &[]);
                 pass.dispatch_workgroups(n, updated, 1);
             });
