@@ -527,6 +527,20 @@ mod tests {
         assert_eq!(names, ["fft_rows", "initial_spectrum", "mips"]);
         assert!((ocean_gpu_time_ms(&store).unwrap() - 0.05).abs() < 1e-12);
         assert_eq!(ocean_gpu_time_ms(&DiagnosticsStore::default()), None);
+
+        // `OceanPassTiming::Step`: only the span around the whole step, which is no pass.
+        let mut step_only = DiagnosticsStore::default();
+        let path = DiagnosticPath::new("render/ocean/elapsed_gpu");
+        step_only.add(Diagnostic::new(path.clone()));
+        step_only
+            .get_mut(&path)
+            .unwrap()
+            .add_measurement(DiagnosticMeasurement {
+                time: new,
+                value: 0.07,
+            });
+        assert!(ocean_pass_times_ms(&step_only).is_empty());
+        assert!((ocean_gpu_time_ms(&step_only).unwrap() - 0.07).abs() < 1e-12);
     }
 
     #[test]
