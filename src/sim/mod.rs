@@ -240,20 +240,31 @@ pub fn decide_ocean_demand(
         &GlobalTransform,
         Option<&Projection>,
     )>,
-    mut wave_height: Local<Option<f64>>,
+    mut sea: Local<Option<(f64, Vec<f64>)>>,
     mut demand: ResMut<OceanDemand>,
 ) {
     let policy = policy.as_deref().copied().unwrap_or_default();
     let mut simulate = policy == OceanUpdatePolicy::Always || surfaces.is_empty();
     // The smallest pixel footprint at the nearest visible water over all cameras, m.
     let mut footprint = f64::INFINITY;
-    if settings.is_changed() || wave_height.is_none() {
+    // What the decision needs of the sea, recomputed only when the settings change: H_s of the
+    // continuous spectrum and the longest wavelength of every cascade.
+    if settings.is_changed() || sea.is_none() {
         let params = settings.spectrum_params();
-        *wave_height = Some(crate::spectrum::significant_wave_height(
-            crate::spectrum::band_variance(&params, 1e-4, 1e4),
+        let wave_height = crate::spectrum::significant_wave_height(crate::spectrum::band_variance(
+            &params, 1e-4, 1e4,
         ));
+        let longest = settings
+            .cascade_bands()
+            .iter()
+            .map(|band| std::f64::consts::TAU / band.k_min.max(1e-9))
+            .collect();
+        *sea = Some((wave_height, longest));
     }
-    let crest = wave_height.unwrap_or(0.0);
+    let Some((crest, longest_waves)) = sea.as_ref() else {
+        return;
+    };
+    let crest = *crest;
     for (camera, visible, transform, projection) in &cameras {
         if !camera.is_active {
             continue;
@@ -282,8 +293,7 @@ pub fn decide_ocean_demand(
     }
     let mut cascades = (1u32 << settings.cascades.len().min(MAX_CASCADES)) - 1;
     if settings.skip_unresolved_cascades && footprint.is_finite() && footprint > 0.0 {
-        for (c, band) in settings.cascade_bands().iter().enumerate().skip(1) {
-            let longest = std::f64::consts::TAU / band.k_min.max(1e-9);
+        for (c, &longest) in longest_waves.iter().enumerate().skip(1) {
             if longest < UNRESOLVED_PIXELS * footprint {
                 cascades &= !(1 << c);
             }

@@ -83,42 +83,14 @@ pub fn measure(app: &GpuApp) -> Ceilings {
     let copy_bandwidth = 2.0 * bytes as f64 / copy_seconds / 1e9;
 
     // 2. and 3. A compute copy and an empty dispatch, timed by timestamp queries.
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("ceilings"),
-        source: wgpu::ShaderSource::Wgsl(include_str!("shaders/ceilings.wgsl").into()),
-    });
-    let pipeline = |entry: &str| {
-        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(entry),
-            layout: None,
-            module: &module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
-        })
-    };
-    let (copy, empty) = (pipeline("copy"), pipeline("empty"));
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &copy.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: source.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: destination.as_entire_binding(),
-            },
-        ],
-    });
+    let (copy, empty) = (pipeline(&device, "copy"), pipeline(&device, "empty"));
+    let bind_group = copy_bind_group(&device, &copy, &source, &destination);
     let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
     if !timestamps {
         eprintln!("ceilings: no timestamp queries on this adapter; buffer copy only");
     }
     let runs = 50u32;
-    let groups = (bytes / 16).div_ceil(256) as u32;
-    let (gx, gy) = (groups.min(4096), groups.div_ceil(4096));
+    let (gx, gy) = copy_dispatch(bytes);
     let kernel_ms =
         |pipeline: &wgpu::ComputePipeline, dispatch: (u32, u32), bind: bool| -> Option<f64> {
             if !timestamps {
@@ -216,39 +188,14 @@ impl GpuLoad {
             })
         };
         let (source, destination) = (buffer("load_source"), buffer("load_destination"));
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("load"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/ceilings.wgsl").into()),
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("load"),
-            layout: None,
-            module: &module,
-            entry_point: Some("copy"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: source.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: destination.as_entire_binding(),
-                },
-            ],
-        });
-        let groups = (bytes / 16).div_ceil(256) as u32;
+        let pipeline = pipeline(&device, "copy");
+        let bind_group = copy_bind_group(&device, &pipeline, &source, &destination);
         Self {
             device,
             queue,
             pipeline,
             bind_group,
-            dispatch: (groups.min(4096), groups.div_ceil(4096)),
+            dispatch: copy_dispatch(bytes),
         }
     }
 
@@ -265,6 +212,51 @@ impl GpuLoad {
         }
         self.queue.submit([encoder.finish()]);
     }
+}
+
+/// A pipeline of `shaders/ceilings.wgsl` (`copy` or `empty`).
+fn pipeline(device: &wgpu::Device, entry: &str) -> wgpu::ComputePipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("ceilings"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("shaders/ceilings.wgsl").into()),
+    });
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(entry),
+        layout: None,
+        module: &module,
+        entry_point: Some(entry),
+        compilation_options: Default::default(),
+        cache: None,
+    })
+}
+
+/// The `copy` kernel's bindings: `source` into `destination`.
+fn copy_bind_group(
+    device: &wgpu::Device,
+    copy: &wgpu::ComputePipeline,
+    source: &wgpu::Buffer,
+    destination: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &copy.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: source.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: destination.as_entire_binding(),
+            },
+        ],
+    })
+}
+
+/// Workgroups (x, y) of the `copy` kernel over `bytes` (vec4s, 256 per workgroup).
+fn copy_dispatch(bytes: u64) -> (u32, u32) {
+    let groups = (bytes / 16).div_ceil(256) as u32;
+    (groups.min(4096), groups.div_ceil(4096))
 }
 
 #[test]

@@ -637,6 +637,15 @@ fn gallery() {
     }
 }
 
+/// The one entity of the scene with component `C`.
+fn single<C: Component>(app: &mut GpuApp) -> Entity {
+    app.app
+        .world_mut()
+        .query_filtered::<Entity, With<C>>()
+        .single(app.app.world())
+        .unwrap()
+}
+
 #[test]
 fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
     use crate::simulation::{REFERENCE_TOLERANCE, compare_with_reference, read};
@@ -654,12 +663,7 @@ fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
     assert!(seen.passes >= 4 && seen.dispatches >= 4, "{seen:?}");
 
     // Hidden: the surface is in no view, the passes stop, the clock runs on.
-    let surface = app
-        .app
-        .world_mut()
-        .query_filtered::<Entity, With<OceanSurface>>()
-        .single(app.app.world())
-        .unwrap();
+    let surface = single::<OceanSurface>(app);
     app.app
         .world_mut()
         .entity_mut(surface)
@@ -689,12 +693,7 @@ fn an_unseen_ocean_costs_no_dispatch_and_resumes_at_the_exact_time() {
 
     // The camera looks at the sky from 60 m: the sun's shadow cascades still see the sea, the
     // camera does not, so nothing runs.
-    let camera = app
-        .app
-        .world_mut()
-        .query_filtered::<Entity, With<Camera3d>>()
-        .single(app.app.world())
-        .unwrap();
+    let camera = single::<Camera3d>(app);
     let looking = *app.app.world().get::<Transform>(camera).unwrap();
     app.app
         .world_mut()
@@ -752,12 +751,7 @@ fn cascades_finer_than_a_pixel_are_skipped_and_resume_exactly() {
         .world_mut()
         .resource_mut::<OceanSettings>()
         .skip_unresolved_cascades = true;
-    let camera = app
-        .app
-        .world_mut()
-        .query_filtered::<Entity, With<Camera3d>>()
-        .single(app.app.world())
-        .unwrap();
+    let camera = single::<Camera3d>(app);
     app.app
         .world_mut()
         .entity_mut(camera)
