@@ -11,6 +11,7 @@ use bevy_ocean::{
     fft::{stockham_inverse, twiddles_f64},
     query::{OceanWaveQuery, OceanWaves, OceanWavesPlugin},
     reference::ReferenceCascade,
+    sea::{OceanSea, OceanSeaPlugin},
     settings::OceanSettings,
     sim::OceanClock,
     spectrum::initial_spectrum,
@@ -19,9 +20,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rustfft::{FftPlanner, num_complex::Complex64};
 
 fn spectrum(c: &mut Criterion) {
-    let settings = OceanSettings::default();
-    let params = settings.spectrum_params();
-    let band = settings.cascade_bands()[0];
+    let sea = OceanSea::default();
+    let (params, band) = (sea.spectrum, sea.bands[0]);
     for n in [64, 256] {
         c.bench_function(&format!("initial_spectrum N={n}"), |b| {
             b.iter(|| initial_spectrum(black_box(&params), &band, n, 1, 0));
@@ -30,9 +30,8 @@ fn spectrum(c: &mut Criterion) {
 }
 
 fn reference(c: &mut Criterion) {
-    let settings = OceanSettings::default();
-    let params = settings.spectrum_params();
-    let band = settings.cascade_bands()[0];
+    let sea = OceanSea::default();
+    let (params, band) = (sea.spectrum, sea.bands[0]);
     for n in [64, 256] {
         let cascade = ReferenceCascade::new(&params, band, n, 1, 0, 1000.0);
         c.bench_function(&format!("reference 8 fields N={n}"), |b| {
@@ -65,9 +64,7 @@ fn fft_line(c: &mut Criterion) {
 }
 
 fn queries(c: &mut Criterion) {
-    let mut settings = OceanSettings::default();
-    settings.validate();
-    let mut query = OceanWaveQuery::new(&settings);
+    let mut query = OceanWaveQuery::new(&OceanSea::default());
     let points: Vec<DVec2> = (0..300)
         .map(|i| {
             DVec2::new(
@@ -94,11 +91,9 @@ fn queries(c: &mut Criterion) {
 /// (modelled by a 12 ms sleep), then the game samples. Only the samples are timed.
 fn frame_queries(c: &mut Criterion) {
     let mut app = App::new();
-    let mut settings = OceanSettings::default();
-    settings.validate();
     app.init_resource::<OceanClock>()
-        .insert_resource(settings)
-        .add_plugins(OceanWavesPlugin);
+        .insert_resource(OceanSettings::default())
+        .add_plugins((OceanSeaPlugin, OceanWavesPlugin));
     app.update();
     let points: Vec<DVec2> = (0..300)
         .map(|i| DVec2::new(f64::from(i) * 1.7 - 250.0, f64::from(i % 17) * 9.1))

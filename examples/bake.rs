@@ -13,16 +13,13 @@
 //! Frames start at t = 0. The ocean repeats exactly after the loop period T (`loop_period`,
 //! default 1000 s): choose `frames × dt = T` for maps that loop seamlessly.
 
-#[path = "support/headless.rs"]
-mod headless;
-
 use std::{path::PathBuf, process::ExitCode};
 
 use bevy::{prelude::*, render::RenderApp};
 use bevy_ocean::{
+    headless,
     prelude::*,
     readback::{OceanTextureData, read_texture},
-    sim::OceanBuffers,
 };
 use exr::prelude::{
     AnyChannel, AnyChannels, Encoding, FlatSamples, Layer, LayerAttributes, SmallVec, WritableImage,
@@ -163,25 +160,14 @@ pub fn bake(args: &Args) -> Result<(), String> {
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
 
     let mut app = headless_app(settings.clone(), args.dt);
-    let n = settings.fft_size;
-    let mut warm_up = 0;
-    while !app
-        .sub_app(RenderApp)
-        .world()
-        .get_resource::<OceanBuffers>()
-        .is_some_and(|b| b.fft_size == n && !b.spectrum_pending)
-    {
-        warm_up += 1;
-        if warm_up > MAX_WARM_UP_FRAMES {
-            return Err("the simulation did not start: is there a Vulkan/Metal/DX12 GPU?".into());
-        }
-        app.update();
-    }
+    headless::wait_for_ocean(&mut app, MAX_WARM_UP_FRAMES)?;
+    let sea = app.world().resource::<OceanSea>().clone();
+    let n = sea.fft_size();
     // The next update advances the clock by dt·time_scale to t = 0.
     app.world_mut().resource_mut::<OceanClock>().seconds =
         -args.dt * f64::from(settings.time_scale);
 
-    let bands = settings.cascade_bands();
+    let bands = &sea.bands;
     let mut frames = Vec::new();
     for frame in 0..args.frames {
         app.update();
@@ -216,8 +202,8 @@ pub fn bake(args: &Args) -> Result<(), String> {
         ),
         fft_size: n,
         loop_period_s: f64::from(settings.loop_period),
-        significant_wave_height_m: settings.significant_wave_height(),
-        settings,
+        significant_wave_height_m: sea.significant_wave_height,
+        settings: sea.settings.clone(),
         channels: CHANNELS,
         cascades: bands
             .iter()
@@ -288,4 +274,158 @@ fn headless_app(settings: OceanSettings, dt: f64) -> App {
     app.insert_resource(settings).add_plugins(OceanPlugin);
     headless::finish(&mut app);
     app
+}
+
+#[cfg(test)]
+mod tests {
+    //! The bake's arguments, and a bake checked against the simulation's reference (this
+    //! example is a test target: `cargo test --example bake`).
+
+    use super::*;
+
+    fn args(list: &[&str]) -> Result<Args, String> {
+        parse_args(list.iter().map(std::string::ToString::to_string))
+    }
+
+    #[test]
+    fn bad_arguments_give_one_line_errors() {
+        for (list, expected) in [
+            (&[][..], "--settings is required"),
+            (
+                &["--settings", "a.ron", "--frames", "x"],
+                "--frames x: not a whole number",
+            ),
+            (
+                &["--settings", "a.ron", "--frames", "0"],
+                "--frames must be at least 1",
+            ),
+            (&["--dt", "-1"], "--dt -1: must be in (0, 3600] seconds"),
+            (&["--dt", "nan"], "--dt nan: must be in"),
+            (
+                &["--seed", "-3"],
+                "--seed -3: not a 32-bit unsigned integer",
+            ),
+            (&["--bogus"], "unknown argument --bogus"),
+            (&["--out"], "--out needs a value"),
+        ] {
+            let error = args(list)
+                .err()
+                .unwrap_or_else(|| panic!("{list:?} was accepted"));
+            assert!(error.starts_with(expected), "{list:?}: {error}");
+            assert!(!error.contains('\n'), "{list:?}: not one line: {error}");
+        }
+        let dir = std::env::temp_dir().join("bevy_ocean_bake_missing");
+        let missing = args(&[
+            "--settings",
+            "/nonexistent/x.ron",
+            "--frames",
+            "1",
+            "--dt",
+            "0.1",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .unwrap();
+        let error = bake(&missing).unwrap_err();
+        assert!(error.starts_with("/nonexistent/x.ron"), "{error}");
+    }
+
+    #[test]
+    fn bake_writes_every_channel_and_a_manifest() {
+        let dir = std::env::temp_dir().join(format!("bevy_ocean_bake_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let settings = dir.join("sea.ron");
+        std::fs::write(
+            &settings,
+            "(fft_size: 64, wind_speed: 12.0, cascades: [(tile_length: 90.0), (tile_length: 16.0)])",
+        )
+        .unwrap();
+        let out = dir.join("out");
+        let parsed = args(&[
+            "--settings",
+            settings.to_str().unwrap(),
+            "--frames",
+            "3",
+            "--dt",
+            "0.25",
+            "--out",
+            out.to_str().unwrap(),
+            "--seed",
+            "5",
+        ])
+        .unwrap();
+        bake(&parsed).unwrap();
+
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
+                .unwrap();
+        assert_eq!(manifest["fft_size"], 64);
+        assert_eq!(manifest["settings"]["seed"], 5);
+        assert_eq!(manifest["cascades"].as_array().unwrap().len(), 2);
+        let frames = manifest["frames"].as_array().unwrap();
+        assert_eq!(frames.len(), 3);
+        for (f, frame) in frames.iter().enumerate() {
+            let time = frame["time_s"].as_f64().unwrap();
+            assert!((time - 0.25 * f as f64).abs() < 1e-9, "frame {f} at {time}");
+        }
+
+        // Every channel of the last frame's first cascade: finite, the height matches the f64
+        // reference at the frame's time.
+        let image =
+            exr::prelude::read_all_flat_layers_from_file(out.join("frame_0002_cascade_0.exr"))
+                .unwrap();
+        let layer = &image.layer_data[0];
+        assert_eq!(layer.size.width(), 64);
+        let names: Vec<String> = layer
+            .channel_data
+            .list
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect();
+        for channel in CHANNELS {
+            assert!(
+                names.iter().any(|n| n == channel),
+                "{channel} missing in {names:?}"
+            );
+        }
+        let samples = |name: &str| -> Vec<f32> {
+            let channel = layer
+                .channel_data
+                .list
+                .iter()
+                .find(|c| c.name.to_string() == name)
+                .unwrap();
+            channel.sample_data.values_as_f32().collect()
+        };
+        for channel in CHANNELS {
+            assert!(samples(channel).iter().all(|v| v.is_finite()), "{channel}");
+        }
+        let mut read =
+            OceanSettings::from_ron(&std::fs::read_to_string(&settings).unwrap()).unwrap();
+        read.seed = 5;
+        let sea = OceanSea::new(&read);
+        let reference = bevy_ocean::reference::ReferenceCascade::new(
+            &sea.spectrum,
+            sea.bands[0],
+            64,
+            5,
+            0,
+            sea.loop_period(),
+        )
+        .fields(frames[2]["time_s"].as_f64().unwrap());
+        let h = samples("h");
+        let expected = reference.get(bevy_ocean::reference::Field::Height);
+        let err: f64 = h
+            .iter()
+            .zip(expected)
+            .map(|(&a, &b)| (f64::from(a) - b).powi(2))
+            .sum();
+        let norm: f64 = expected.iter().map(|b| b * b).sum();
+        assert!(
+            (err / norm).sqrt() < 1e-5,
+            "baked h differs from the reference"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

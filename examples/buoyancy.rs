@@ -11,18 +11,13 @@
 //! `cargo run --release --example buoyancy -- --frames 300 --screenshot buoys.png` renders 300
 //! frames headless and writes the last one.
 
-#[path = "support/headless.rs"]
-mod headless;
-#[path = "support/screenshot.rs"]
-mod screenshot;
-
 use bevy::{
     camera::{Exposure, RenderTarget},
     light::light_consts::lux,
     math::DVec2,
     prelude::*,
 };
-use bevy_ocean::prelude::*;
+use bevy_ocean::{headless, prelude::*};
 
 /// Density of sea water, kg/m³.
 const WATER_DENSITY: f32 = 1025.0;
@@ -95,7 +90,7 @@ fn main() {
     if headless {
         // A steady 60 frames per simulated second, whatever the machine.
         headless::add_headless_plugins(&mut app, 1.0 / 60.0);
-        screenshot::add_screenshot_target(&mut app, UVec2::new(1280, 720));
+        headless::add_screenshot_target(&mut app, UVec2::new(1280, 720));
     } else {
         app.add_plugins(DefaultPlugins);
     }
@@ -123,14 +118,16 @@ fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
         app.update();
     }
     let path = options.screenshot.as_ref().expect("headless has a path");
-    screenshot::save_screenshot(app, path)
+    headless::save_screenshot(app, path)?;
+    println!("wrote {}", path.display());
+    Ok(())
 }
 
 fn setup(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
-    headless: Option<Res<screenshot::ScreenshotTarget>>,
+    headless: Option<Res<headless::OceanScreenshotTarget>>,
 ) {
     commands.spawn(OceanSurface::default());
     let mut camera = commands.spawn((

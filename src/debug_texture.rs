@@ -29,8 +29,11 @@ use bevy::{
     shader::ShaderDefVal,
 };
 
-use crate::settings::Checker;
-use crate::sim::{ExtractedOcean, OceanBuffers, OceanImages, OceanSystems, ocean_simulation};
+use crate::{
+    OceanSystems,
+    settings::{Checker, ranges},
+    sim::{ExtractedOcean, OceanBuffers, OceanImages, OceanSimulationStatus, ocean_simulation},
+};
 
 /// Edge of the debug pass's 2D workgroups.
 pub const DEBUG_WORKGROUP_SIZE: u32 = 8;
@@ -114,8 +117,8 @@ impl Default for OceanDebugTexture {
             source: OceanDebugSource::Displacement,
             cascade: 0,
             channel: 1,
-            offset: 0.0,
-            scale: 1.0,
+            offset: ranges::DEBUG_OFFSET.default,
+            scale: ranges::DEBUG_SCALE.default,
             image: Handle::default(),
         }
     }
@@ -214,8 +217,8 @@ fn update_debug_texture_image(
     }
     let (mut scale, mut offset) = (debug.scale, debug.offset);
     let mut c = Checker::default();
-    c.range("scale", &mut scale, 1.0e-6, 1.0e6, 1.0);
-    c.range("offset", &mut offset, -1.0e6, 1.0e6, 0.0);
+    c.clamp(&ranges::DEBUG_SCALE, &mut scale);
+    c.clamp(&ranges::DEBUG_OFFSET, &mut offset);
     for warning in c.0 {
         warn!(
             "bevy_ocean: OceanDebugTexture.{}: {}",
@@ -290,12 +293,16 @@ struct DebugTextureBindGroup {
 }
 
 /// Writes the uniform and binds the chosen texture, the h₀ buffer and the image.
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a prepare system takes what it binds"
+)]
 fn prepare_debug_texture(
     mut commands: Commands,
     debug: Option<Res<OceanDebugTexture>>,
     ocean: Option<Res<ExtractedOcean>>,
     buffers: Option<Res<OceanBuffers>>,
+    status: Option<Res<OceanSimulationStatus>>,
     pipeline: Option<Res<DebugTexturePipeline>>,
     gpu_images: Res<RenderAssets<GpuImage>>,
     cache: Res<PipelineCache>,
@@ -311,7 +318,7 @@ fn prepare_debug_texture(
     let request = &*debug;
     let images = &ocean.images;
     if !request.enabled
-        || buffers.spectrum_pending
+        || !status.is_some_and(|status| status.simulates(&ocean.sea))
         || buffers.fft_size != images.fft_size
         || request.cascade >= images.cascades
     {

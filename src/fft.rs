@@ -214,7 +214,10 @@ mod tests {
                 .zip(&expected)
                 .map(|(a, b)| (Complex64::new(f64::from(a.re), f64::from(a.im)) - b).norm_sqr())
                 .sum();
-            let norm: f64 = expected.iter().map(|b| b.norm_sqr()).sum();
+            let norm: f64 = expected
+                .iter()
+                .map(rustfft::num_complex::Complex::norm_sqr)
+                .sum();
             let relative = (err / norm).sqrt();
             let bound = f64::from(f32::EPSILON) * f64::from(n.ilog2());
             assert!(

@@ -1,4 +1,3 @@
-#![warn(missing_docs)]
 //! # bevy_ocean
 //!
 //! A real-time, physically based ocean for Bevy.
@@ -24,6 +23,27 @@
 //!
 //! Corrections to the design document are listed in each module's documentation.
 //!
+//! ## Data flow
+//!
+//! Every arrow points one way; no module uses one to its right.
+//!
+//! ```text
+//! OceanSettings ──► OceanSea ──► simulation (GPU) ──► OceanImages ──► material ──► surface
+//!  (settings)        (sea)        (sim)                               (material)   (surface)
+//!      ▲               │                ▲                                              │
+//!      │               ├──► wave queries (query), bake, panel (gui)                   │
+//!      │               └──► surface bounds, camera demand ──► OceanDemand ─────────────┘
+//!   quality levels (quality)                                  (read by sim)
+//! ```
+//!
+//! - [`settings`]: what a user sets, with the table of ranges ([`settings::ranges`]).
+//! - [`sea`]: [`sea::OceanSea`], derived once per change: the validated settings clamped to the
+//!   device ([`device`]), the spectrum ([`spectrum`]), the bands, the wave heights.
+//! - [`sim`]: the GPU passes, from the sea and the clock to [`sim::OceanImages`]; the cameras'
+//!   needs reach it as [`sim::OceanDemand`], written by [`surface::demand`].
+//! - [`material`] samples the images; [`surface`] draws them on the clipmap; [`gui`] edits and
+//!   reads out everything; [`query`] answers height queries on the CPU from the sea.
+//!
 //! ## Quick start
 //!
 //! ```no_run
@@ -44,14 +64,17 @@
 //! there.
 
 pub mod debug_texture;
+pub mod device;
 pub mod fft;
 #[cfg(feature = "egui")]
 pub mod gui;
+pub mod headless;
 pub mod material;
 pub mod quality;
 pub mod query;
 pub mod readback;
 pub mod reference;
+pub mod sea;
 pub mod settings;
 pub mod sim;
 pub mod sky;
@@ -68,12 +91,22 @@ pub mod prelude {
     pub use crate::material::{OceanDebugView, OceanMaterial, OceanSpecularModel};
     pub use crate::quality::{OceanQuality, OceanQualityController};
     pub use crate::query::{OceanWaterSample, OceanWaves};
+    pub use crate::sea::OceanSea;
     pub use crate::settings::{
         OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFields, OceanFoamSettings, OceanSettings,
     };
     pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision, OceanUpdatePolicy};
     pub use crate::sky::OceanSky;
     pub use crate::surface::{OceanCamera, OceanSurface};
+}
+
+/// System sets of the ocean in the main world's `PostUpdate`, in this order.
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub enum OceanSystems {
+    /// Validates the settings and derives [`sea::OceanSea`].
+    Derive,
+    /// Advances the clock, replaces the textures when their size changes.
+    Simulate,
 }
 
 /// The ocean: adds the GPU wave simulation driven by the [`settings::OceanSettings`] resource
@@ -83,6 +116,7 @@ pub struct OceanPlugin;
 impl Plugin for OceanPlugin {
     fn build(&self, app: &mut App) {
         app.add_plugins((
+            sea::OceanSeaPlugin,
             sim::OceanSimulationPlugin,
             material::OceanMaterialPlugin,
             surface::OceanSurfacePlugin,

@@ -16,8 +16,10 @@
 use bevy::{diagnostic::DiagnosticsStore, prelude::*};
 
 use crate::{
-    settings::{Checker, OceanCascade, OceanSettings},
-    sim::{OceanDemand, OceanDeviceLimits},
+    OceanSystems,
+    device::OceanDeviceLimits,
+    settings::{Checker, OceanCascade, OceanSettings, ranges},
+    sim::{OceanDemand, OceanPass, STEP_SPAN_PATH},
 };
 
 /// Quality levels of the simulation: the FFT size, the most cascades and how many of them are
@@ -140,10 +142,10 @@ impl Default for OceanQualityController {
         Self {
             enabled: true,
             level: OceanQuality::High,
-            budget_ms: 0.5,
-            patience: 1.0,
-            headroom: 0.6,
-            settle: 2.0,
+            budget_ms: ranges::BUDGET_MS.default,
+            patience: ranges::PATIENCE.default,
+            headroom: ranges::HEADROOM.default,
+            settle: ranges::SETTLE.default,
             last_decision: None,
             ceiling: None,
             over_since: None,
@@ -177,12 +179,11 @@ impl OceanQualityController {
     /// Clamps the tuning fields into their ranges with the settings' checker (one warning per
     /// field that changed; NaN gives the default).
     fn sanitise(&mut self) {
-        let d = Self::default();
         let mut c = Checker::default();
-        c.range("budget_ms", &mut self.budget_ms, 0.01, 100.0, d.budget_ms);
-        c.range("patience", &mut self.patience, 0.1, 60.0, d.patience);
-        c.range("headroom", &mut self.headroom, 0.1, 0.95, d.headroom);
-        c.range("settle", &mut self.settle, 0.0, 60.0, d.settle);
+        c.clamp(&ranges::BUDGET_MS, &mut self.budget_ms);
+        c.clamp(&ranges::PATIENCE, &mut self.patience);
+        c.clamp(&ranges::HEADROOM, &mut self.headroom);
+        c.clamp(&ranges::SETTLE, &mut self.settle);
         for warning in c.0 {
             warn!(
                 "bevy_ocean: OceanQualityController.{}: {}",
@@ -272,10 +273,8 @@ pub struct OceanQualityPlugin;
 
 impl Plugin for OceanQualityPlugin {
     fn build(&self, app: &mut App) {
-        app.register_type::<OceanQualityController>().add_systems(
-            PostUpdate,
-            apply_ocean_quality.before(crate::sim::OceanSystems::Simulate),
-        );
+        app.register_type::<OceanQualityController>()
+            .add_systems(PostUpdate, apply_ocean_quality.before(OceanSystems::Derive));
     }
 }
 
@@ -303,7 +302,8 @@ pub fn ocean_pass_times_ms(store: &DiagnosticsStore) -> Vec<(String, f64)> {
             let pass = d
                 .path()
                 .as_str()
-                .strip_prefix("render/ocean/")?
+                .strip_prefix(STEP_SPAN_PATH)?
+                .strip_prefix('/')?
                 .strip_suffix("/elapsed_gpu")?;
             (Some(d.measurement()?.time) == newest).then_some(())?;
             Some((pass.to_string(), d.smoothed()?))
@@ -320,7 +320,7 @@ pub fn ocean_gpu_time_ms(store: &DiagnosticsStore) -> Option<f64> {
     let passes = ocean_pass_times_ms(store);
     let per_frame: Vec<f64> = passes
         .iter()
-        .filter(|(pass, _)| pass != "initial_spectrum")
+        .filter(|(pass, _)| pass != OceanPass::InitialSpectrum.name())
         .map(|(_, ms)| *ms)
         .collect();
     if !per_frame.is_empty() {
@@ -329,8 +329,8 @@ pub fn ocean_gpu_time_ms(store: &DiagnosticsStore) -> Option<f64> {
     // `OceanPassTiming::Step`: only the span around the whole step.
     store
         .iter()
-        .find(|d| d.path().as_str() == "render/ocean/elapsed_gpu")
-        .and_then(|d| d.smoothed())
+        .find(|d| d.path().as_str() == format!("{STEP_SPAN_PATH}/elapsed_gpu"))
+        .and_then(bevy::diagnostic::Diagnostic::smoothed)
 }
 
 fn apply_ocean_quality(

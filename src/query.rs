@@ -1,6 +1,6 @@
 //! CPU wave queries: the water surface at any world point and any time, consistent with the GPU.
 //!
-//! Takes validated [`OceanSettings`] and produces, for a world position (x, z) and a simulated
+//! Takes the [`OceanSea`] and produces, for a world position (x, z) and a simulated
 //! time t, the height of the water above (x, z), its normal, its velocity and the Jacobian of
 //! the choppy displacement there ([`OceanWaterSample`]).
 //!
@@ -36,9 +36,10 @@ use rustfft::{
 };
 
 use crate::{
+    OceanSystems,
     reference::ReferenceCascade,
-    settings::OceanSettings,
-    sim::{OceanClock, OceanSystems},
+    sea::OceanSea,
+    sim::OceanClock,
     spectrum::{
         self,
         phase::{phase, time_ticks},
@@ -259,7 +260,7 @@ fn transpose(from: &[Complex32], to: &mut [Complex32], n: usize) {
     }
 }
 
-/// CPU wave queries for one set of settings (see the module docs).
+/// CPU wave queries for one sea (see the module docs).
 pub struct OceanWaveQuery {
     cascades: Vec<QueryCascade>,
     choppiness: f64,
@@ -268,16 +269,16 @@ pub struct OceanWaveQuery {
 }
 
 impl OceanWaveQuery {
-    /// Builds the queries for validated settings (the initial spectrum of every cascade, in f64,
-    /// as the GPU's): the answers agree with the GPU textures to f32 rounding.
-    pub fn new(settings: &OceanSettings) -> Self {
+    /// Builds the queries for a sea (the initial spectrum of every cascade, in f64, as the
+    /// GPU's): the answers agree with the GPU textures to f32 rounding.
+    pub fn new(sea: &OceanSea) -> Self {
         Self {
-            cascades: ReferenceCascade::all(settings)
+            cascades: ReferenceCascade::all(sea)
                 .into_iter()
                 .map(QueryCascade::new)
                 .collect(),
-            choppiness: f64::from(settings.choppiness),
-            period: f64::from(settings.loop_period),
+            choppiness: f64::from(sea.settings.choppiness),
+            period: sea.loop_period(),
             cached_time: None,
         }
     }
@@ -373,7 +374,7 @@ impl OceanWaveQuery {
     }
 }
 
-/// The wave queries of the app's current [`OceanSettings`] and [`OceanClock`], for gameplay
+/// The wave queries of the app's current [`OceanSea`] and [`OceanClock`], for gameplay
 /// systems: take `ResMut<OceanWaves>` and [`sample`](Self::sample) the water under any point
 /// now, or at any other time with [`sample_at`](Self::sample_at). Kept up to date by
 /// [`OceanWavesPlugin`] (part of [`crate::OceanPlugin`]) in `PostUpdate`, after the clock
@@ -386,7 +387,7 @@ impl OceanWaveQuery {
 /// background work after one frame. The initial spectrum is rebuilt only after a settings change.
 #[derive(Resource)]
 pub struct OceanWaves {
-    settings: OceanSettings,
+    sea: Arc<OceanSea>,
     state: WavesState,
     time: f64,
     /// Sampled since the last update: keep evaluating new times ahead.
@@ -404,10 +405,10 @@ enum WavesState {
 }
 
 impl OceanWaves {
-    /// Queries for `settings` (validated by the caller) at simulated time `time` (s).
-    pub fn new(settings: &OceanSettings, time: f64) -> Self {
+    /// Queries for `sea` at simulated time `time` (s).
+    pub fn new(sea: &OceanSea, time: f64) -> Self {
         Self {
-            settings: settings.clone(),
+            sea: Arc::new(sea.clone()),
             state: WavesState::Empty,
             time,
             sampled: false,
@@ -426,7 +427,7 @@ impl OceanWaves {
         self.state = WavesState::Ready(match state {
             WavesState::Ready(query) => query,
             WavesState::Pending(task) => block_on(task),
-            WavesState::Empty => Box::new(OceanWaveQuery::new(&self.settings)),
+            WavesState::Empty => Box::new(OceanWaveQuery::new(&self.sea)),
         });
         match &mut self.state {
             WavesState::Ready(query) => query,
@@ -471,10 +472,10 @@ impl OceanWaves {
                 return;
             }
         };
-        let settings = self.settings.clone();
+        let sea = Arc::clone(&self.sea);
         self.state = WavesState::Pending(
             AsyncComputeTaskPool::get_or_init(TaskPool::default).spawn(async move {
-                let mut query = query.unwrap_or_else(|| Box::new(OceanWaveQuery::new(&settings)));
+                let mut query = query.unwrap_or_else(|| Box::new(OceanWaveQuery::new(&sea)));
                 query.prepare(time);
                 query
             }),
@@ -493,35 +494,29 @@ impl Plugin for OceanWavesPlugin {
 }
 
 impl FromWorld for OceanWaves {
-    /// From the world's settings (validated) and clock, or their defaults.
+    /// From the world's sea and clock, or their defaults.
     fn from_world(world: &mut World) -> Self {
-        let mut settings = world
-            .get_resource::<OceanSettings>()
+        let sea = world
+            .get_resource::<OceanSea>()
             .cloned()
             .unwrap_or_default();
-        settings.validate();
         let time = world
             .get_resource::<OceanClock>()
             .map_or(0.0, |c| c.seconds);
-        Self::new(&settings, time)
+        Self::new(&sea, time)
     }
 }
 
-/// Drops the spectrum of [`OceanWaves`] when the settings change, sets its time to the clock's
+/// Drops the spectrum of [`OceanWaves`] when the sea changes, sets its time to the clock's
 /// and, if it was sampled this frame, starts evaluating that time in the background.
 pub fn update_ocean_waves(
-    settings: Res<OceanSettings>,
+    sea: Res<OceanSea>,
     clock: Res<OceanClock>,
     mut waves: ResMut<OceanWaves>,
 ) {
-    if settings.is_changed() {
-        // Validated here too: a system may change the settings after this frame's validation.
-        let mut validated = settings.clone();
-        validated.validate();
-        if waves.settings != validated {
-            waves.settings = validated;
-            waves.state = WavesState::Empty;
-        }
+    if waves.sea.revision != sea.revision {
+        waves.sea = Arc::new(sea.clone());
+        waves.state = WavesState::Empty;
     }
     if waves.time != clock.seconds {
         waves.time = clock.seconds;
@@ -532,7 +527,11 @@ pub fn update_ocean_waves(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{reference::Field, settings::OceanCascade};
+    use crate::{
+        reference::Field,
+        sea::OceanSeaPlugin,
+        settings::{OceanCascade, OceanSettings},
+    };
 
     fn settings() -> OceanSettings {
         let mut s = OceanSettings {
@@ -551,7 +550,7 @@ mod tests {
 
     #[test]
     fn the_found_surface_point_lies_above_the_query() {
-        let mut query = OceanWaveQuery::new(&settings());
+        let mut query = OceanWaveQuery::new(&OceanSea::new(&settings()));
         let mut worst: f64 = 0.0;
         for i in 0..400 {
             let p = DVec2::new(f64::from(i) * 3.7 - 700.0, f64::from(i % 37) * 11.3 - 200.0);
@@ -567,21 +566,16 @@ mod tests {
     fn at_texel_points_without_chop_the_height_is_the_reference_field() {
         let mut s = settings();
         s.choppiness = 0.0;
-        let mut query = OceanWaveQuery::new(&s);
-        let band = s.cascade_bands()[0];
-        let reference = ReferenceCascade::new(
-            &s.spectrum_params(),
-            band,
-            64,
-            s.seed,
-            0,
-            f64::from(s.loop_period),
-        );
+        let sea = OceanSea::new(&s);
+        let mut query = OceanWaveQuery::new(&sea);
+        let band = sea.bands[0];
+        let reference =
+            ReferenceCascade::new(&sea.spectrum, band, 64, s.seed, 0, f64::from(s.loop_period));
         // Cascade 0 alone at its texel points: subtract cascade 1 by sampling it separately.
         let fields = reference.fields(3.0);
         let other = ReferenceCascade::new(
-            &s.spectrum_params(),
-            s.cascade_bands()[1],
+            &sea.spectrum,
+            sea.bands[1],
             64,
             s.seed,
             1,
@@ -592,7 +586,7 @@ mod tests {
             let x0 = DVec2::new(f64::from(i), f64::from(j)) * (band.tile_length / 64.0);
             let sample = query.sample(x0, 3.0);
             // Cascade 1's contribution at x0, bilinear on its own grid.
-            let t = x0 * (64.0 / s.cascade_bands()[1].tile_length);
+            let t = x0 * (64.0 / sea.bands[1].tile_length);
             let (ci, cj) = (t.x.floor(), t.y.floor());
             let (fx, fz) = (t.x - ci, t.y - cj);
             let h1 = other.get(Field::Height);
@@ -613,8 +607,9 @@ mod tests {
         let mut s = settings();
         s.cascades.truncate(1);
         s.validate();
-        let mut query = OceanWaveQuery::new(&s);
-        let reference = &ReferenceCascade::all(&s)[0];
+        let sea = OceanSea::new(&s);
+        let mut query = OceanWaveQuery::new(&sea);
+        let reference = &ReferenceCascade::all(&sea)[0];
         let time = 7.25;
         let (fields, velocity) = (reference.fields(time), reference.velocity_fields(time));
         query.prepare(time);
@@ -651,7 +646,7 @@ mod tests {
     fn velocity_moves_the_surface_point() {
         // The surface point of a fixed source x⃗₀ moves with the sampled velocity.
         let s = settings();
-        let mut query = OceanWaveQuery::new(&s);
+        let mut query = OceanWaveQuery::new(&OceanSea::new(&s));
         // ε balances f32 rounding of the fields (~1e-7 m / ε) against the O((ωε)²) truncation.
         let (t, eps) = (20.0, 1e-2);
         let lambda = f64::from(s.choppiness);
@@ -679,7 +674,7 @@ mod tests {
     #[test]
     fn queries_repeat_with_the_loop_period_and_the_tiles() {
         let s = settings();
-        let mut query = OceanWaveQuery::new(&s);
+        let mut query = OceanWaveQuery::new(&OceanSea::new(&s));
         let p = DVec2::new(12.3, -45.6);
         let a = query.sample(p, 10.0);
         let b = query.sample(p, 10.0 + f64::from(s.loop_period));
@@ -699,7 +694,7 @@ mod tests {
         let mut app = App::new();
         app.init_resource::<OceanClock>()
             .insert_resource(settings())
-            .add_plugins(OceanWavesPlugin);
+            .add_plugins((OceanSeaPlugin, OceanWavesPlugin));
         app.update();
         let point = DVec2::new(-3.0, 11.0);
         // Not sampled yet: a new time starts nothing.
@@ -712,7 +707,7 @@ mod tests {
             app.update();
             let mut waves = app.world_mut().resource_mut::<OceanWaves>();
             assert!(waves.is_evaluating(), "frame {frame}");
-            let expected = OceanWaveQuery::new(&settings()).sample(point, time);
+            let expected = OceanWaveQuery::new(&OceanSea::new(&settings())).sample(point, time);
             assert_eq!(waves.sample(point), expected);
         }
         // Frames without samples (the first still evaluates ahead), then a sample: the fields of
@@ -721,7 +716,7 @@ mod tests {
             app.world_mut().resource_mut::<OceanClock>().seconds = time;
             app.update();
         }
-        let expected = OceanWaveQuery::new(&settings()).sample(point, 6.0);
+        let expected = OceanWaveQuery::new(&OceanSea::new(&settings())).sample(point, 6.0);
         let mut waves = app.world_mut().resource_mut::<OceanWaves>();
         assert_eq!(waves.sample(point), expected);
     }
@@ -731,11 +726,11 @@ mod tests {
         let mut app = App::new();
         app.init_resource::<OceanClock>()
             .insert_resource(settings())
-            .add_plugins(OceanWavesPlugin);
+            .add_plugins((OceanSeaPlugin, OceanWavesPlugin));
         app.world_mut().resource_mut::<OceanClock>().seconds = 3.5;
         app.update();
         let point = DVec2::new(4.0, -7.0);
-        let expected = OceanWaveQuery::new(&settings()).sample(point, 3.5);
+        let expected = OceanWaveQuery::new(&OceanSea::new(&settings())).sample(point, 3.5);
         let mut waves = app.world_mut().resource_mut::<OceanWaves>();
         assert_eq!(waves.time(), 3.5);
         assert_eq!(waves.sample(point).height, expected.height);
@@ -748,12 +743,14 @@ mod tests {
         app.insert_resource(windier.clone());
         app.world_mut().resource_mut::<OceanClock>().seconds = 9.0;
         app.update();
-        let expected = OceanWaveQuery::new(&windier).sample(point, 9.0);
+        let expected = OceanWaveQuery::new(&OceanSea::new(&windier)).sample(point, 9.0);
         let mut waves = app.world_mut().resource_mut::<OceanWaves>();
         assert_eq!(waves.sample(point).height, expected.height);
         assert_eq!(
             waves.sample_at(point, 3.5).height,
-            OceanWaveQuery::new(&windier).sample(point, 3.5).height
+            OceanWaveQuery::new(&OceanSea::new(&windier))
+                .sample(point, 3.5)
+                .height
         );
     }
 }

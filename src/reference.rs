@@ -142,21 +142,19 @@ impl ReferenceFields {
 }
 
 impl ReferenceCascade {
-    /// Every cascade of the ocean that validated `settings` describe.
-    pub fn all(settings: &crate::settings::OceanSettings) -> Vec<Self> {
-        let params = settings.spectrum_params();
-        settings
-            .cascade_bands()
-            .into_iter()
+    /// Every cascade of `sea`.
+    pub fn all(sea: &crate::sea::OceanSea) -> Vec<Self> {
+        sea.bands
+            .iter()
             .enumerate()
-            .map(|(c, band)| {
+            .map(|(c, &band)| {
                 Self::new(
-                    &params,
+                    &sea.spectrum,
                     band,
-                    settings.fft_size,
-                    settings.seed,
+                    sea.fft_size(),
+                    sea.settings.seed,
                     c as u32,
-                    f64::from(settings.loop_period),
+                    sea.loop_period(),
                 )
             })
             .collect()

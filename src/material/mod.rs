@@ -51,7 +51,9 @@ use bevy::{
 };
 
 use crate::{
-    settings::{Checker, MAX_CASCADES, OceanSettings},
+    OceanSystems,
+    sea::OceanSea,
+    settings::{Checker, MAX_CASCADES, OceanRange, ranges},
     sim::OceanImages,
     spectrum,
 };
@@ -84,7 +86,7 @@ impl Plugin for OceanMaterialPlugin {
                 PostUpdate,
                 (validate_ocean_materials, sync_ocean_materials)
                     .chain()
-                    .after(crate::sim::OceanSystems::Simulate),
+                    .after(OceanSystems::Simulate),
             );
     }
 }
@@ -125,7 +127,7 @@ pub enum OceanDebugView {
 /// the default).
 ///
 /// The textures and the simulation's geometry fields (`images`, `tile_lengths`, …) are
-/// written by the plugin from [`OceanImages`] and [`OceanSettings`] every time those change.
+/// written by the plugin from [`OceanImages`] and the [`OceanSea`] every time those change.
 #[derive(Asset, AsBindGroup, Clone, Debug, Reflect)]
 #[uniform(100, GpuOceanMaterial)]
 #[reflect(Debug)]
@@ -219,11 +221,11 @@ pub struct OceanMaterialSimulation {
 }
 
 impl OceanMaterialSimulation {
-    /// The simulation's geometry for `settings` (validated).
-    pub fn from_settings(settings: &OceanSettings) -> Self {
-        let params = settings.spectrum_params();
-        let bands = settings.cascade_bands();
-        let n = settings.fft_size;
+    /// The simulation's geometry for `sea`.
+    pub fn from_sea(sea: &OceanSea) -> Self {
+        let params = &sea.spectrum;
+        let bands = &sea.bands;
+        let n = sea.fft_size();
         let mut out = Self {
             cascades: bands.len() as u32,
             fft_size: n,
@@ -236,15 +238,15 @@ impl OceanMaterialSimulation {
             for (m, level) in out.slope_variance.iter_mut().enumerate() {
                 let cutoff = BOX_FILTER_CUTOFF / (texel * (m as f64).exp2());
                 level[i] = if m + 1 == SLOPE_VARIANCE_LEVELS {
-                    spectrum::band_slope_variance(&params, k_low, band.k_max)
+                    spectrum::band_slope_variance(params, k_low, band.k_max)
                 } else {
-                    spectrum::band_slope_variance(&params, cutoff.max(k_low), band.k_max)
+                    spectrum::band_slope_variance(params, cutoff.max(k_low), band.k_max)
                 } as f32;
             }
         }
         let k_top = bands.last().map_or(0.0, |b| b.k_max);
         out.unresolved_slope_variance = spectrum::band_slope_variance(
-            &params,
+            params,
             k_top,
             std::f64::consts::TAU / SHORTEST_ROUGHNESS_WAVELENGTH,
         ) as f32;
@@ -255,28 +257,28 @@ impl OceanMaterialSimulation {
 impl Default for OceanMaterial {
     fn default() -> Self {
         Self {
-            water_ior: brdf::WATER_IOR,
-            air_ior: brdf::AIR_IOR,
-            roughness: 0.04,
-            roughness_filter: 1.0,
+            water_ior: ranges::WATER_IOR.default,
+            air_ior: ranges::AIR_IOR.default,
+            roughness: ranges::ROUGHNESS.default,
+            roughness_filter: ranges::ROUGHNESS_FILTER.default,
             specular_model: OceanSpecularModel::Ggx,
-            shininess: 1000.0,
+            shininess: ranges::SHININESS.default,
             scatter_color: LinearRgba::rgb(0.016, 0.070, 0.110),
-            crest_scatter: 0.6,
-            view_scatter: 0.05,
-            lambert_scatter: 0.02,
-            bubble_scatter: 0.4,
+            crest_scatter: ranges::CREST_SCATTER.default,
+            view_scatter: ranges::VIEW_SCATTER.default,
+            lambert_scatter: ranges::LAMBERT_SCATTER.default,
+            bubble_scatter: ranges::BUBBLE_SCATTER.default,
             bubble_color: LinearRgba::rgb(0.0, 0.02, 0.016),
-            bubble_density: 0.1,
-            ambient_scatter: 0.3,
+            bubble_density: ranges::BUBBLE_DENSITY.default,
+            ambient_scatter: ranges::AMBIENT_SCATTER.default,
             foam_color: LinearRgba::rgb(0.80, 0.85, 0.87),
-            foam_roughness: 0.7,
-            foam_strength: 1.0,
-            environment_intensity: 1.0,
+            foam_roughness: ranges::FOAM_ROUGHNESS.default,
+            foam_strength: ranges::FOAM_STRENGTH.default,
+            environment_intensity: ranges::ENVIRONMENT_INTENSITY.default,
             fallback_sky_zenith: LinearRgba::rgb(0.2, 0.4, 0.9) * 3000.0,
             fallback_sky_horizon: LinearRgba::rgb(0.7, 0.8, 0.9) * 4000.0,
-            planet_radius: 6_360_000.0,
-            displacement_lod_bias: 0.0,
+            planet_radius: ranges::PLANET_RADIUS.default,
+            displacement_lod_bias: ranges::DISPLACEMENT_LOD_BIAS.default,
             debug_view: OceanDebugView::Shaded,
             displacement: Handle::default(),
             derivatives: Handle::default(),
@@ -339,22 +341,22 @@ pub struct GpuOceanMaterial {
     pub debug_view: u32,
 }
 
-/// `value` clamped to `[lo, hi]`, `default` when NaN or infinite.
-fn bounded(value: f32, lo: f32, hi: f32, default: f32) -> f32 {
+/// `value` clamped into `range`, `default` when NaN or infinite.
+fn bounded(value: f32, range: &OceanRange, default: f32) -> f32 {
     if value.is_finite() {
-        value.clamp(lo, hi)
+        range.clamp(value)
     } else {
         default
     }
 }
 
-fn bounded_color(color: LinearRgba, hi: f32, default: LinearRgba) -> Vec3 {
+fn bounded_color(color: LinearRgba, range: &OceanRange, default: LinearRgba) -> Vec3 {
     let c = color.to_vec3();
     let d = default.to_vec3();
     Vec3::new(
-        bounded(c.x, 0.0, hi, d.x),
-        bounded(c.y, 0.0, hi, d.y),
-        bounded(c.z, 0.0, hi, d.z),
+        bounded(c.x, range, d.x),
+        bounded(c.y, range, d.y),
+        bounded(c.z, range, d.z),
     )
 }
 
@@ -365,134 +367,71 @@ impl OceanMaterial {
     pub fn validate(&mut self) -> Vec<String> {
         let d = OceanMaterial::default();
         let mut checker = Checker::default();
-        let mut scalar = |name: &str, v: &mut f32, lo: f32, hi: f32, default: f32| {
-            checker.range(name, v, lo, hi, default);
-        };
-        scalar("water_ior", &mut self.water_ior, 1.0, 3.0, d.water_ior);
-        scalar("air_ior", &mut self.air_ior, 1.0, 3.0, d.air_ior);
-        scalar(
-            "roughness",
-            &mut self.roughness,
-            brdf::MIN_ROUGHNESS,
-            1.0,
-            d.roughness,
-        );
-        scalar(
-            "roughness_filter",
-            &mut self.roughness_filter,
-            0.0,
-            4.0,
-            1.0,
-        );
-        scalar("shininess", &mut self.shininess, 1.0, 1.0e5, d.shininess);
-        scalar(
-            "crest_scatter",
-            &mut self.crest_scatter,
-            0.0,
-            100.0,
-            d.crest_scatter,
-        );
-        scalar(
-            "view_scatter",
-            &mut self.view_scatter,
-            0.0,
-            100.0,
-            d.view_scatter,
-        );
-        scalar(
-            "lambert_scatter",
-            &mut self.lambert_scatter,
-            0.0,
-            100.0,
-            d.lambert_scatter,
-        );
-        scalar(
-            "bubble_scatter",
-            &mut self.bubble_scatter,
-            0.0,
-            100.0,
-            d.bubble_scatter,
-        );
-        scalar(
-            "bubble_density",
-            &mut self.bubble_density,
-            0.0,
-            1.0,
-            d.bubble_density,
-        );
-        scalar(
-            "ambient_scatter",
-            &mut self.ambient_scatter,
-            0.0,
-            10.0,
-            d.ambient_scatter,
-        );
-        let foam_min = brdf::MIN_ROUGHNESS;
-        scalar(
-            "foam_roughness",
-            &mut self.foam_roughness,
-            foam_min,
-            1.0,
-            d.foam_roughness,
-        );
-        scalar(
-            "foam_strength",
-            &mut self.foam_strength,
-            0.0,
-            10.0,
-            d.foam_strength,
-        );
-        scalar(
-            "environment_intensity",
-            &mut self.environment_intensity,
-            0.0,
-            100.0,
-            1.0,
-        );
-        scalar(
-            "displacement_lod_bias",
-            &mut self.displacement_lod_bias,
-            -4.0,
-            4.0,
-            0.0,
-        );
-        if self.planet_radius != 0.0 {
-            scalar(
-                "planet_radius",
-                &mut self.planet_radius,
-                1.0e6,
-                1.0e8,
-                d.planet_radius,
-            );
+        for (range, value) in [
+            (&ranges::WATER_IOR, &mut self.water_ior),
+            (&ranges::AIR_IOR, &mut self.air_ior),
+            (&ranges::ROUGHNESS, &mut self.roughness),
+            (&ranges::ROUGHNESS_FILTER, &mut self.roughness_filter),
+            (&ranges::SHININESS, &mut self.shininess),
+            (&ranges::CREST_SCATTER, &mut self.crest_scatter),
+            (&ranges::VIEW_SCATTER, &mut self.view_scatter),
+            (&ranges::LAMBERT_SCATTER, &mut self.lambert_scatter),
+            (&ranges::BUBBLE_SCATTER, &mut self.bubble_scatter),
+            (&ranges::BUBBLE_DENSITY, &mut self.bubble_density),
+            (&ranges::AMBIENT_SCATTER, &mut self.ambient_scatter),
+            (&ranges::FOAM_ROUGHNESS, &mut self.foam_roughness),
+            (&ranges::FOAM_STRENGTH, &mut self.foam_strength),
+            (
+                &ranges::ENVIRONMENT_INTENSITY,
+                &mut self.environment_intensity,
+            ),
+            (
+                &ranges::DISPLACEMENT_LOD_BIAS,
+                &mut self.displacement_lod_bias,
+            ),
+        ] {
+            checker.clamp(range, value);
         }
-        let mut color = |name: &str, c: &mut LinearRgba, hi: f32, default: LinearRgba| {
-            let fixed = bounded_color(*c, hi, default);
-            if fixed != c.to_vec3() {
-                let message = format!("{c:?} has channels outside [0, {hi}]; using {fixed}");
-                checker.warn(name, message);
-                *c = LinearRgba::from_vec3(fixed);
-            }
-        };
+        if self.planet_radius != 0.0 {
+            checker.clamp(&ranges::PLANET_RADIUS, &mut self.planet_radius);
+        }
+        let mut color =
+            |name: &str, c: &mut LinearRgba, range: &OceanRange, default: LinearRgba| {
+                let fixed = bounded_color(*c, range, default);
+                if fixed != c.to_vec3() {
+                    let message = format!(
+                        "{c:?} has channels outside [{}, {}]; using {fixed}",
+                        range.min, range.max
+                    );
+                    checker.warn(name, message);
+                    *c = LinearRgba::from_vec3(fixed);
+                }
+            };
+        let (albedo, radiance) = (&ranges::ALBEDO_CHANNEL, &ranges::RADIANCE_CHANNEL);
         color(
             "scatter_color",
             &mut self.scatter_color,
-            1.0,
+            albedo,
             d.scatter_color,
         );
-        color("bubble_color", &mut self.bubble_color, 1.0, d.bubble_color);
-        color("foam_color", &mut self.foam_color, 1.0, d.foam_color);
+        color(
+            "bubble_color",
+            &mut self.bubble_color,
+            albedo,
+            d.bubble_color,
+        );
+        color("foam_color", &mut self.foam_color, albedo, d.foam_color);
         color(
             "fallback_sky_zenith",
             &mut self.fallback_sky_zenith,
-            1e9,
+            radiance,
             d.fallback_sky_zenith,
         );
-        let horizon = d.fallback_sky_horizon;
         color(
             "fallback_sky_horizon",
             &mut self.fallback_sky_horizon,
-            1e9,
-            horizon,
+            radiance,
+            d.fallback_sky_horizon,
         );
         checker
             .0
@@ -622,13 +561,13 @@ impl Material for OceanMaterial {
 }
 
 /// Writes the simulation's textures and geometry into every [`OceanMaterial`] whose copy is
-/// stale: when [`OceanImages`] or [`OceanSettings`] change, and into new materials.
+/// stale: when [`OceanImages`] or the [`OceanSea`] change, and into new materials.
 pub fn sync_ocean_materials(
-    settings: Res<OceanSettings>,
+    sea: Res<OceanSea>,
     images: Option<Res<OceanImages>>,
     mut materials: ResMut<Assets<OceanMaterial>>,
     mut events: MessageReader<AssetEvent<OceanMaterial>>,
-    mut cached: Local<Option<OceanMaterialSimulation>>,
+    mut cached: Local<Option<(u64, OceanMaterialSimulation)>>,
 ) {
     let Some(images) = images else {
         return;
@@ -639,12 +578,15 @@ pub fn sync_ocean_materials(
             AssetEvent::Added { .. } | AssetEvent::LoadedWithDependencies { .. }
         )
     });
-    if settings.is_changed() || cached.is_none() {
-        *cached = Some(OceanMaterialSimulation::from_settings(&settings));
+    if cached
+        .as_ref()
+        .is_none_or(|(revision, _)| *revision != sea.revision)
+    {
+        *cached = Some((sea.revision, OceanMaterialSimulation::from_sea(&sea)));
     } else if !added && !images.is_changed() {
         return;
     }
-    let Some(simulation) = cached.as_ref() else {
+    let Some((_, simulation)) = cached.as_ref() else {
         return;
     };
     let stale: Vec<AssetId<OceanMaterial>> = materials
@@ -712,7 +654,11 @@ mod tests {
         let values = [gpu.roughness, gpu.shininess, gpu.normal_reflectance]
             .into_iter()
             .chain(gpu.scatter.to_array())
-            .chain(gpu.slope_variance.iter().flat_map(|v| v.to_array()));
+            .chain(
+                gpu.slope_variance
+                    .iter()
+                    .flat_map(bevy::prelude::Vec4::to_array),
+            );
         for v in values {
             assert!(v.is_finite(), "{gpu:?}");
         }
@@ -721,9 +667,7 @@ mod tests {
 
     #[test]
     fn filtered_slope_variance_grows_with_the_mip_level() {
-        let mut settings = OceanSettings::default();
-        settings.validate();
-        let sim = OceanMaterialSimulation::from_settings(&settings);
+        let sim = OceanMaterialSimulation::from_sea(&OceanSea::default());
         assert_eq!(sim.cascades, 3);
         for i in 0..3 {
             // Mip 0 keeps every simulated wave; each level filters out more; the last entry is

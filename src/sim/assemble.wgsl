@@ -11,27 +11,8 @@
 // `foam_state` and follows foam ← foam · e^{−ζΔt} + growth · Δt · max(0, threshold − J),
 // clamped to [0, 1]: per second, not per frame.
 
-#import bevy_ocean::types::{OceanSpectrumParams, OceanFrame, N, fft_index, texel_index}
-
-@group(0) @binding(0) var<uniform> params: OceanSpectrumParams;
-@group(0) @binding(1) var<uniform> frame: OceanFrame;
-@group(0) @binding(2) var<storage, read> fields: array<vec2<f32>>;
-@group(0) @binding(3) var<storage, read_write> foam_state: array<f32>;
-#ifdef FULL_PRECISION
-@group(0) @binding(4) var displacement: texture_storage_2d_array<rgba32float, write>;
-#else
-@group(0) @binding(4) var displacement: texture_storage_2d_array<rgba16float, write>;
-#endif
-#ifdef FULL_PRECISION
-@group(0) @binding(5) var derivatives: texture_storage_2d_array<rgba32float, write>;
-#else
-@group(0) @binding(5) var derivatives: texture_storage_2d_array<rgba16float, write>;
-#endif
-#ifdef FULL_PRECISION
-@group(0) @binding(6) var foam: texture_storage_2d_array<rgba32float, write>;
-#else
-@group(0) @binding(6) var foam: texture_storage_2d_array<rgba16float, write>;
-#endif
+#import bevy_ocean::types::{N, fft_index, texel_index}
+#import bevy_ocean::bindings::{frame, fields, foam_state, displacement, derivatives, foam}
 
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -1,20 +1,13 @@
 // The evolved spectrum of one bin and the spectra of the packed fields. Import-only library,
-// shared by the Stockham FFT (fft.wgsl) and the baseline radix-2 FFT (fft_radix2.wgsl), which
-// bind the same four resources at bindings 0–3.
+// shared by the Stockham FFT (fft.wgsl) and the baseline radix-2 FFT (fft_radix2.wgsl).
 //
 // ĥ(k⃗, t) = h₀(k⃗) e^{−iφ} + conj(h₀(−k⃗)) e^{iφ}, φ = n·ticks (mod 2³², exact): see
 // src/spectrum/phase.rs and src/reference.rs, the CPU reference.
 
 #define_import_path bevy_ocean::evolve
 
-#import bevy_ocean::types::{
-    OceanSpectrumParams, OceanFrame, signed_index, texel_index, complex_mul,
-}
-
-@group(0) @binding(0) var<uniform> params: OceanSpectrumParams;
-@group(0) @binding(1) var<uniform> frame: OceanFrame;
-@group(0) @binding(2) var<storage, read> h0: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read> frequency_index: array<u32>;
+#import bevy_ocean::types::{signed_index, texel_index, complex_mul}
+#import bevy_ocean::bindings::{params, frame, h0, frequency_index}
 
 // k⃗ of bin (x, y) of cascade c, rad/m.
 fn wave_vector(c: u32, x: u32, y: u32) -> vec2<f32> {

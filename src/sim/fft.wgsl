@@ -15,11 +15,8 @@
 // mirror), in two ping-pong lines of workgroup memory, with f64-derived twiddles e^{+2πi m/N}.
 
 #import bevy_ocean::types::{N, HALF_N, fft_index, complex_mul}
-#import bevy_ocean::evolve::{frame, evolved_amplitude, wave_vector, packed_field}
-
-// Bindings 0–3 (params, frame, h0, frequency_index) are declared in evolve.wgsl.
-@group(0) @binding(4) var<storage, read> twiddles: array<vec2<f32>>;
-@group(0) @binding(5) var<storage, read_write> fields: array<vec2<f32>>;
+#import bevy_ocean::bindings::{frame, twiddles, fields}
+#import bevy_ocean::evolve::{evolved_amplitude, wave_vector, packed_field}
 
 const WORKGROUP: u32 = #{FFT_WORKGROUP_SIZE}u;
 const LOG2_N: u32 = #{LOG2_FFT_SIZE}u;

@@ -10,26 +10,8 @@
 //   ends in `fields`.
 
 #import bevy_ocean::types::{N, fft_index, complex_mul}
-#import bevy_ocean::evolve::{params, frame, evolved_amplitude, wave_vector, packed_field}
-
-struct Butterfly {
-    twiddle: vec2<f32>,
-    a: u32,
-    b: u32,
-}
-
-struct RadixStage {
-    // 0..log₂N
-    stage: u32,
-    // 0: along x (rows), 1: along z (columns)
-    axis: u32,
-}
-
-// Bindings 0–3 (params, frame, h0, frequency_index) are declared in evolve.wgsl.
-@group(0) @binding(4) var<storage, read> butterflies: array<Butterfly>;
-@group(0) @binding(5) var<storage, read> source: array<vec2<f32>>;
-@group(0) @binding(6) var<storage, read_write> destination: array<vec2<f32>>;
-@group(0) @binding(7) var<uniform> pass_stage: RadixStage;
+#import bevy_ocean::bindings::{frame, butterflies, radix2_source, radix2_target, radix2_stage}
+#import bevy_ocean::evolve::{evolved_amplitude, wave_vector, packed_field}
 
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
 fn evolve(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -40,7 +22,7 @@ fn evolve(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let c = frame.cascade_list[slot];
     let h = evolved_amplitude(c, id.x, id.y);
-    destination[fft_index(c, f, id.x, id.y)] = packed_field(f, h, wave_vector(c, id.x, id.y));
+    radix2_target[fft_index(c, f, id.x, id.y)] = packed_field(f, h, wave_vector(c, id.x, id.y));
 }
 
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
@@ -51,13 +33,13 @@ fn butterfly(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let c = frame.cascade_list[slot];
-    if pass_stage.axis == 0u {
-        let fly = butterflies[pass_stage.stage * N + id.x];
-        destination[fft_index(c, f, id.x, id.y)] = source[fft_index(c, f, fly.a, id.y)]
-            + complex_mul(fly.twiddle, source[fft_index(c, f, fly.b, id.y)]);
+    if radix2_stage.axis == 0u {
+        let fly = butterflies[radix2_stage.stage * N + id.x];
+        radix2_target[fft_index(c, f, id.x, id.y)] = radix2_source[fft_index(c, f, fly.a, id.y)]
+            + complex_mul(fly.twiddle, radix2_source[fft_index(c, f, fly.b, id.y)]);
     } else {
-        let fly = butterflies[pass_stage.stage * N + id.y];
-        destination[fft_index(c, f, id.x, id.y)] = source[fft_index(c, f, id.x, fly.a)]
-            + complex_mul(fly.twiddle, source[fft_index(c, f, id.x, fly.b)]);
+        let fly = butterflies[radix2_stage.stage * N + id.y];
+        radix2_target[fft_index(c, f, id.x, id.y)] = radix2_source[fft_index(c, f, id.x, fly.a)]
+            + complex_mul(fly.twiddle, radix2_source[fft_index(c, f, id.x, fly.b)]);
     }
 }

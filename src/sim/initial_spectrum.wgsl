@@ -5,11 +5,9 @@
 // h₀ = (ξ_r + iξ_i)/√2 · √(Ψ(k⃗) Δk² / 2) on active bins (not DC, not the Nyquist row or column,
 // inside the cascade's band) and 0 elsewhere: src/spectrum/mod.rs, `initial_spectrum`.
 
-#import bevy_ocean::types::{OceanSpectrumParams, N, signed_index, texel_index}
+#import bevy_ocean::types::{N, signed_index, texel_index}
+#import bevy_ocean::bindings::{params, h0}
 #import bevy_ocean::spectrum::{directional_spectrum, gaussian_pair}
-
-@group(0) @binding(0) var<uniform> params: OceanSpectrumParams;
-@group(0) @binding(1) var<storage, read_write> h0: array<vec4<f32>>;
 
 fn amplitude(c: u32, n: i32, m: i32) -> vec2<f32> {
     let cascade = params.cascades[c];

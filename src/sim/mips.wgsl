@@ -13,27 +13,7 @@
 // Only the cascades this step updated (`frame.cascade_list`, workgroup z indexes it); the pass
 // skips the foam texture's dispatches on steps that do not write it.
 
-#import bevy_ocean::types::OceanFrame
-
-struct MipGroup {
-    // levels written: 1..3
-    levels: u32,
-    // texels per side of the first level written
-    size: u32,
-}
-
-@group(0) @binding(0) var source: texture_2d_array<f32>;
-#ifdef FULL_PRECISION
-@group(0) @binding(1) var level_a: texture_storage_2d_array<rgba32float, write>;
-@group(0) @binding(2) var level_b: texture_storage_2d_array<rgba32float, write>;
-@group(0) @binding(3) var level_c: texture_storage_2d_array<rgba32float, write>;
-#else
-@group(0) @binding(1) var level_a: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(2) var level_b: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(3) var level_c: texture_storage_2d_array<rgba16float, write>;
-#endif
-@group(0) @binding(4) var<uniform> frame: OceanFrame;
-@group(0) @binding(5) var<uniform> mip_group: MipGroup;
+#import bevy_ocean::bindings::{frame, mip_group, mip_source, mip_level_a, mip_level_b, mip_level_c}
 
 const TILE: u32 = #{TEXEL_WORKGROUP_SIZE}u;
 
@@ -62,11 +42,11 @@ fn main(
     var value = vec4(0.0);
     if id.x < size && id.y < size {
         let base = vec2<i32>(id.xy) * 2;
-        value = 0.25 * (textureLoad(source, base, layer, 0)
-            + textureLoad(source, base + vec2(1, 0), layer, 0)
-            + textureLoad(source, base + vec2(0, 1), layer, 0)
-            + textureLoad(source, base + vec2(1, 1), layer, 0));
-        textureStore(level_a, vec2<i32>(id.xy), layer, value);
+        value = 0.25 * (textureLoad(mip_source, base, layer, 0)
+            + textureLoad(mip_source, base + vec2(1, 0), layer, 0)
+            + textureLoad(mip_source, base + vec2(0, 1), layer, 0)
+            + textureLoad(mip_source, base + vec2(1, 1), layer, 0));
+        textureStore(mip_level_a, vec2<i32>(id.xy), layer, value);
     }
     if mip_group.levels < 2u {
         return;
@@ -82,7 +62,7 @@ fn main(
         reduced = reduce(local.x, local.y);
         let texel = group.xy * half + local.xy;
         if texel.x < size / 2u && texel.y < size / 2u {
-            textureStore(level_b, vec2<i32>(texel), layer, reduced);
+            textureStore(mip_level_b, vec2<i32>(texel), layer, reduced);
         }
     }
     if mip_group.levels < 3u {
@@ -99,7 +79,7 @@ fn main(
     if local.x < quarter && local.y < quarter {
         let texel = group.xy * quarter + local.xy;
         if texel.x < size / 4u && texel.y < size / 4u {
-            textureStore(level_c, vec2<i32>(texel), layer, reduce(local.x, local.y));
+            textureStore(mip_level_c, vec2<i32>(texel), layer, reduce(local.x, local.y));
         }
     }
 }

@@ -1,4 +1,4 @@
-//! The simulation's pass system: records the dispatches, allocates nothing.
+//! The simulation's pass system: records what the step plan says, allocates nothing.
 
 use bevy::{
     prelude::*,
@@ -13,7 +13,12 @@ use bevy::{
 
 use super::{
     OceanFrameStats, OceanPassTiming,
-    resources::{OceanBindGroups, OceanBuffers, OceanPipelineIds, TEXEL_WORKGROUP_SIZE},
+    bind_groups::OceanBindGroups,
+    buffers::OceanBuffers,
+    gpu_types::TEXEL_WORKGROUP_SIZE,
+    pass::{OceanPass, STEP_SPAN},
+    pipelines::OceanPipelineIds,
+    plan::OceanStepPlan,
 };
 
 /// A compute pass that counts its dispatches (for [`OceanFrameStats`]).
@@ -37,31 +42,28 @@ impl Dispatcher<'_, '_> {
     }
 }
 
-/// The FFT pipelines of the algorithm in use, resolved before anything is recorded.
-enum FftPipelines<'a> {
-    Stockham {
-        rows: &'a ComputePipeline,
-        columns: &'a ComputePipeline,
-    },
-    Radix2 {
-        evolve: &'a ComputePipeline,
-        butterfly: &'a ComputePipeline,
-        offsets: &'a [u32],
-        to_scratch: &'a BindGroup,
-        to_fields: &'a BindGroup,
-    },
+/// Records one compute pass: which pass it is and what it dispatches.
+type Stage<'s> = dyn FnMut(OceanPass, &mut dyn FnMut(&mut Dispatcher)) + 's;
+
+/// The pipelines a step uses, resolved before anything is recorded.
+struct StepPipelines<'a> {
+    initial_spectrum: &'a ComputePipeline,
+    fft: [&'a ComputePipeline; 2],
+    assemble: &'a ComputePipeline,
+    mips: &'a ComputePipeline,
 }
 
-/// Initial spectrum (when pending), FFT rows, FFT columns, assembly and mips: one compute pass
-/// each, in this order (wgpu synchronises their storage dependencies). With Bevy's render
-/// diagnostics the whole step is the span `ocean` (timestamps on the encoder) and, with
+/// Initial spectrum (when planned), the FFT, assembly and mips: one compute pass each, in this
+/// order (wgpu synchronises their storage dependencies). With Bevy's render diagnostics the
+/// whole step is the span `ocean` (timestamps on the encoder) and, with
 /// [`OceanPassTiming::PerPass`], every pass a span inside it, `ocean/<pass>`.
-#[allow(
+#[expect(
     clippy::too_many_arguments,
     reason = "a pass system takes what it records"
 )]
 pub fn ocean_simulation(
     mut ctx: RenderContext,
+    plan: Res<OceanStepPlan>,
     ids: Option<Res<OceanPipelineIds>>,
     buffers: Option<Res<OceanBuffers>>,
     bind_groups: Option<Res<OceanBindGroups>>,
@@ -70,84 +72,63 @@ pub fn ocean_simulation(
     mut stats: ResMut<OceanFrameStats>,
 ) {
     *stats = OceanFrameStats::default();
+    // The plan runs only on ready pipelines, buffers and bind groups (`super::plan`).
+    if plan.is_empty() {
+        return;
+    }
     let (Some(ids), Some(buffers), Some(bind_groups)) = (ids, buffers, bind_groups) else {
         return;
     };
-    // Nobody sees the ocean (`OceanDemand`): no work this frame.
-    if !buffers.simulate {
-        return;
-    }
-    if ids.fft_size != buffers.fft_size || bind_groups.fft_size != buffers.fft_size {
-        return;
-    }
-    let pipeline = |id| cache.get_compute_pipeline(id);
-    let (Some(initial_spectrum), Some(assemble), Some(mips)) = (
-        pipeline(ids.initial_spectrum),
-        pipeline(ids.assemble),
-        pipeline(ids.mips),
+    let radix2 = match (&buffers.radix2, &bind_groups.radix2) {
+        (Some(buffers), Some(groups)) => Some((&buffers.offsets[..], groups)),
+        _ => None,
+    };
+    let fft_passes = if radix2.is_some() {
+        [OceanPass::Radix2Evolve, OceanPass::Radix2Butterfly]
+    } else {
+        [OceanPass::FftRows, OceanPass::FftColumns]
+    };
+    let pipeline = |pass| cache.get_compute_pipeline(ids.id(pass));
+    let (Some(initial_spectrum), Some(fft0), Some(fft1), Some(assemble), Some(mips)) = (
+        pipeline(OceanPass::InitialSpectrum),
+        pipeline(fft_passes[0]),
+        pipeline(fft_passes[1]),
+        pipeline(OceanPass::Assemble),
+        pipeline(OceanPass::Mips),
     ) else {
         return;
     };
-    // The spectrum has never been computed for these buffers: nothing to transform yet.
-    if buffers.spectrum_pending {
-        return;
-    }
-    let fft = match (&buffers.radix2, &bind_groups.radix2) {
-        (Some(radix2), Some([to_scratch, to_fields])) => {
-            let (Some(evolve), Some(butterfly)) =
-                (pipeline(ids.radix2_evolve), pipeline(ids.radix2_butterfly))
-            else {
-                return;
-            };
-            FftPipelines::Radix2 {
-                evolve,
-                butterfly,
-                offsets: &radix2.offsets,
-                to_scratch,
-                to_fields,
-            }
-        }
-        _ => {
-            let (Some(rows), Some(columns)) = (pipeline(ids.fft_rows), pipeline(ids.fft_columns))
-            else {
-                return;
-            };
-            FftPipelines::Stockham { rows, columns }
-        }
+    let pipelines = StepPipelines {
+        initial_spectrum,
+        fft: [fft0, fft1],
+        assemble,
+        mips,
     };
 
     let n = buffers.fft_size;
-    let cascades = buffers.cascades;
-    // The cascades this step updates (round-robin, or skipped as unresolved): every dispatch
-    // but the initial spectrum's covers only these.
-    let step = buffers.step;
-    let updated = step.update_count;
-    if updated == 0 && !buffers.run_initial_spectrum {
-        return;
-    }
     let texel_groups = n.div_ceil(TEXEL_WORKGROUP_SIZE);
+    let updated = plan.cascades.len() as u32;
     if updated > 0 {
         stats.cascades = updated;
-        stats.fields = step.field_count;
-        stats.textures = 2 + step.write_foam;
+        stats.fields = plan.field_count;
+        stats.textures = 2 + u32::from(plan.write_foam);
     }
+    stats.initial_spectrum = plan.initial_spectrum;
     let per_pass = timing.as_deref().copied().unwrap_or_default() == OceanPassTiming::PerPass;
 
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let encoder = ctx.command_encoder();
-    let step_span = diagnostics.time_span(encoder, "ocean");
+    let step_span = diagnostics.time_span(encoder, STEP_SPAN);
     {
         let stats = &mut *stats;
-        let mut stage = |name: &'static str, record: &mut dyn FnMut(&mut Dispatcher)| {
+        let mut stage = |pass_name: OceanPass, record: &mut dyn FnMut(&mut Dispatcher)| {
             let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
-                label: Some(name),
+                label: Some(pass_name.label()),
                 timestamp_writes: None,
             });
             // Nested in the step's span: reported as `ocean/<pass>`.
-            let span = per_pass.then(|| {
-                diagnostics.pass_span(&mut pass, name.strip_prefix("ocean/").unwrap_or(name))
-            });
+            let span = per_pass.then(|| diagnostics.pass_span(&mut pass, pass_name.name()));
             let mut dispatcher = Dispatcher {
                 pass: &mut pass,
                 dispatches: 0,
@@ -160,85 +141,72 @@ pub fn ocean_simulation(
             }
         };
 
-        if buffers.run_initial_spectrum {
-            stage("ocean/initial_spectrum", &mut |pass| {
-                pass.set_pipeline(initial_spectrum);
+        if plan.initial_spectrum {
+            stage(OceanPass::InitialSpectrum, &mut |pass| {
+                pass.set_pipeline(pipelines.initial_spectrum);
                 pass.set_bind_group(0, &bind_groups.initial_spectrum, &[]);
-                pass.dispatch_workgroups(texel_groups, texel_groups, cascades);
+                pass.dispatch_workgroups(texel_groups, texel_groups, buffers.cascades);
             });
         }
         if updated > 0 {
-            record_step(&mut stage, &fft, step, &bind_groups, assemble, mips, n);
+            record_step(&mut stage, &pipelines, radix2, &plan, &bind_groups, n);
         }
     }
     step_span.end(encoder);
 }
 
-/// Records one compute pass: its name and what it dispatches.
-type Stage<'s> = dyn FnMut(&'static str, &mut dyn FnMut(&mut Dispatcher)) + 's;
-
 /// The FFT, assembly and mips passes of the updated cascades.
 fn record_step(
     stage: &mut Stage,
-    fft: &FftPipelines,
-    step: super::GpuOceanFrame,
+    pipelines: &StepPipelines,
+    radix2: Option<(&[u32], &[BindGroup; 2])>,
+    plan: &OceanStepPlan,
     bind_groups: &OceanBindGroups,
-    assemble: &ComputePipeline,
-    mips: &ComputePipeline,
     n: u32,
 ) {
-    let updated = step.update_count;
+    let updated = plan.cascades.len() as u32;
+    let fields = plan.field_count;
     let texel_groups = n.div_ceil(TEXEL_WORKGROUP_SIZE);
-    match *fft {
-        FftPipelines::Radix2 {
-            evolve,
-            butterfly,
-            offsets,
-            to_scratch,
-            to_fields,
-        } => {
+    let [first, second] = pipelines.fft;
+    match radix2 {
+        Some((offsets, [to_scratch, to_fields])) => {
             // The baseline: evolve, then one dispatch per stage per axis, ping-ponging.
-            stage("ocean/fft_radix2_evolve", &mut |pass| {
-                pass.set_pipeline(evolve);
+            stage(OceanPass::Radix2Evolve, &mut |pass| {
+                pass.set_pipeline(first);
                 pass.set_bind_group(0, to_fields, &[offsets[0]]);
-                pass.dispatch_workgroups(texel_groups, texel_groups, step.field_count * updated);
+                pass.dispatch_workgroups(texel_groups, texel_groups, fields * updated);
             });
-            stage("ocean/fft_radix2_stages", &mut |pass| {
-                pass.set_pipeline(butterfly);
+            stage(OceanPass::Radix2Butterfly, &mut |pass| {
+                pass.set_pipeline(second);
                 for (i, &offset) in offsets.iter().enumerate() {
                     let group = if i % 2 == 0 { to_scratch } else { to_fields };
                     pass.set_bind_group(0, group, &[offset]);
-                    pass.dispatch_workgroups(
-                        texel_groups,
-                        texel_groups,
-                        step.field_count * updated,
-                    );
+                    pass.dispatch_workgroups(texel_groups, texel_groups, fields * updated);
                 }
             });
         }
-        FftPipelines::Stockham { rows, columns } => {
-            stage("ocean/fft_rows", &mut |pass| {
-                pass.set_pipeline(rows);
-                pass.set_bind_group(0, &bind_groups.fft, &[]);
-                pass.dispatch_workgroups(n, updated, 1);
-            });
-            stage("ocean/fft_columns", &mut |pass| {
-                pass.set_pipeline(columns);
-                pass.set_bind_group(0, &bind_groups.fft, &[]);
-                pass.dispatch_workgroups(n, updated, 1);
-            });
+        None => {
+            for (pass_name, pipeline) in
+                [(OceanPass::FftRows, first), (OceanPass::FftColumns, second)]
+            {
+                stage(pass_name, &mut |pass| {
+                    pass.set_pipeline(pipeline);
+                    pass.set_bind_group(0, &bind_groups.fft, &[]);
+                    pass.dispatch_workgroups(n, updated, 1);
+                });
+            }
         }
     }
-    stage("ocean/assemble", &mut |pass| {
-        pass.set_pipeline(assemble);
+    stage(OceanPass::Assemble, &mut |pass| {
+        pass.set_pipeline(pipelines.assemble);
         pass.set_bind_group(0, &bind_groups.assemble, &[]);
         pass.dispatch_workgroups(texel_groups, texel_groups, updated);
     });
-    stage("ocean/mips", &mut |pass| {
-        pass.set_pipeline(mips);
+    stage(OceanPass::Mips, &mut |pass| {
+        pass.set_pipeline(pipelines.mips);
         // Group-major: the three textures' dispatches of one group do not depend on each
         // other; the foam texture's are skipped on steps that do not write it.
-        let textures = if step.write_foam != 0 { 3 } else { 2 };
+        let textures = if plan.write_foam { 3 } else { 2 };
         for group in &bind_groups.mips {
             let groups = group.size.div_ceil(TEXEL_WORKGROUP_SIZE);
             for bind_group in &group.textures[..textures] {

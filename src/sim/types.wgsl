@@ -1,6 +1,6 @@
 // Types shared by the ocean simulation passes. Import-only library.
 //
-// Constants come from Rust as shader defs (src/sim/resources.rs, `OceanPipelineKey`):
+// Constants come from Rust as shader defs (src/sim/pipelines.rs, `simulation_shader_defs`):
 // FFT_SIZE, LOG2_FFT_SIZE, FFT_WORKGROUP_SIZE, MAX_CASCADES, TEXEL_WORKGROUP_SIZE.
 
 #define_import_path bevy_ocean::types
@@ -70,6 +70,29 @@ struct OceanFrame {
     foam_growth: vec4<f32>,
     // per cascade: e^{−ζ Δt}
     foam_decay: vec4<f32>,
+}
+
+// One dispatch of the mips pass (`GpuMipGroup`).
+struct MipGroup {
+    // levels written: 1..3
+    levels: u32,
+    // texels per side of the first level written
+    size: u32,
+}
+
+// One entry of the baseline FFT's butterfly table (src/fft.rs `butterfly_table`).
+struct Butterfly {
+    twiddle: vec2<f32>,
+    a: u32,
+    b: u32,
+}
+
+// One stage of the baseline FFT (`GpuRadixStage`).
+struct RadixStage {
+    // 0..log₂N
+    stage: u32,
+    // 0: along x (rows), 1: along z (columns)
+    axis: u32,
 }
 
 const TAU: f32 = 6.283185307179586;

@@ -69,6 +69,16 @@ pub fn directional_spectrum(k: DVec2, p: &SpectrumParams) -> f64 {
         * short_wave_fade(k_len, p.short_wave_fade)
 }
 
+/// Wavenumber range of [`total_variance`], rad/m: from waves 63 km long to 0.6 mm ripples,
+/// beyond every sea the settings can describe.
+pub const SPECTRUM_WAVENUMBERS: (f64, f64) = (1e-4, 1e4);
+
+/// The height variance m₀ of the continuous spectrum over every wavelength
+/// ([`SPECTRUM_WAVENUMBERS`]), m².
+pub fn total_variance(p: &SpectrumParams) -> f64 {
+    band_variance(p, SPECTRUM_WAVENUMBERS.0, SPECTRUM_WAVENUMBERS.1)
+}
+
 /// The height variance of the continuous spectrum between two wavenumbers, m²:
 /// `∫_{k_min}^{k_max} S_TMA(ω(k)) (dω/dk) e^{-k²l²} dk` (the spreading integrates to 1), by
 /// Simpson's rule on a log grid fine enough for 10⁻⁸ relative accuracy.

@@ -11,20 +11,28 @@
 //! position.
 //!
 //! The surface's `Transform` gives the sea level (its y); x and z are overwritten every frame,
-//! rotation and scale are ignored.
+//! rotation and scale are ignored. What the cameras see of the surfaces also decides what the
+//! simulation computes ([`demand`]).
 
 pub mod clipmap;
+pub mod demand;
 
 use bevy::{
     asset::RenderAssetUsages,
-    camera::{primitives::Aabb, visibility::NoAutoAabb},
+    camera::{
+        primitives::Aabb,
+        visibility::{NoAutoAabb, VisibilitySystems},
+    },
     mesh::{Indices, PrimitiveTopology},
     prelude::*,
 };
 
 use crate::{
+    OceanSystems,
     material::OceanMaterial,
-    settings::{Checker, OceanSettings},
+    sea::OceanSea,
+    settings::{Checker, ranges},
+    sim::OceanDemand,
 };
 use clipmap::{ClipmapLayout, build_clipmap};
 
@@ -50,7 +58,7 @@ pub struct OceanSurface {
 impl Default for OceanSurface {
     fn default() -> Self {
         Self {
-            base_spacing: 0.25,
+            base_spacing: ranges::BASE_SPACING.default,
             ring_cells: 32,
             levels: 18,
         }
@@ -61,7 +69,7 @@ impl OceanSurface {
     /// Clamps every field into its range, warning once per changed field.
     pub fn validate(&mut self) -> Vec<String> {
         let mut checker = Checker::default();
-        checker.range("base_spacing", &mut self.base_spacing, 0.01, 100.0, 0.25);
+        checker.clamp(&ranges::BASE_SPACING, &mut self.base_spacing);
         let mut warnings: Vec<String> = checker
             .0
             .into_iter()
@@ -120,15 +128,20 @@ impl Plugin for OceanSurfacePlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<OceanSurface>()
             .register_type::<OceanCamera>()
+            .init_resource::<OceanDemand>()
             .add_systems(
                 PostUpdate,
                 (
-                    build_ocean_surfaces,
-                    follow_ocean_camera,
-                    update_ocean_surface_bounds,
-                )
-                    .chain()
-                    .before(TransformSystems::Propagate),
+                    (
+                        build_ocean_surfaces,
+                        follow_ocean_camera,
+                        update_ocean_surface_bounds,
+                    )
+                        .chain()
+                        .after(OceanSystems::Derive)
+                        .before(TransformSystems::Propagate),
+                    demand::decide_ocean_demand.after(VisibilitySystems::CheckVisibility),
+                ),
             );
     }
 }
@@ -188,27 +201,24 @@ pub fn follow_ocean_camera(
 
 /// The largest vertical displacement of the sea drawn, m: 2.5 H_s (10 standard deviations of
 /// the height, exceeded with probability below 10⁻²⁰ at any point).
-pub fn displacement_bound(settings: &OceanSettings) -> f32 {
-    2.5 * settings.significant_wave_height() as f32
+pub fn displacement_bound(sea: &OceanSea) -> f32 {
+    2.5 * sea.significant_wave_height as f32
 }
 
 /// Gives every surface an axis-aligned box (local to its transform) around its mesh displaced
-/// by the sea and bent by the planet's curvature (valid for radii ≥ the mesh's reach).
+/// by the sea and bent by the planet's curvature (valid for radii ≥ the mesh's reach): when the
+/// sea or a surface changes.
 pub fn update_ocean_surface_bounds(
     mut commands: Commands,
-    settings: Res<OceanSettings>,
-    mut vertical: Local<Option<f32>>,
+    sea: Res<OceanSea>,
     surfaces: Query<(Entity, &OceanSurface, Option<&Aabb>)>,
     changed: Query<(), Changed<OceanSurface>>,
 ) {
-    // H_s sums the discrete spectrum: recomputed only when the settings change.
-    if settings.is_changed() || vertical.is_none() {
-        *vertical = Some(displacement_bound(&settings));
-    } else if changed.is_empty() {
+    if !sea.is_changed() && changed.is_empty() {
         return;
     }
-    let vertical = vertical.unwrap_or_default();
-    let horizontal = vertical * settings.choppiness.max(0.0);
+    let vertical = displacement_bound(&sea);
+    let horizontal = vertical * sea.settings.choppiness.max(0.0);
     for (entity, surface, aabb) in &surfaces {
         let layout = surface.layout();
         // The vertices stay within half the coarsest cell of the camera's snapped position.

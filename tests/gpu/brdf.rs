@@ -6,7 +6,8 @@ use bevy_ocean::{
     material::brdf::{self, SubsurfaceParams},
 };
 
-use crate::{harness::GpuApp, probe::add_probe};
+use crate::probe::add_probe;
+use bevy_ocean_dev::harness::GpuApp;
 
 const SIZE: u32 = 24;
 

@@ -5,11 +5,10 @@ use bevy::prelude::default;
 use bevy_ocean::{
     debug_texture::{OceanDebugSource, OceanDebugTexture, OceanDebugTexturePlugin, diverging},
     prelude::*,
-    sim::OceanBuffers,
     spectrum::initial_spectrum,
 };
 
-use crate::harness::GpuApp;
+use bevy_ocean_dev::harness::GpuApp;
 
 const N: u32 = 64;
 
@@ -35,9 +34,7 @@ fn app_showing(debug: OceanDebugTexture) -> GpuApp {
             .add_plugins((OceanPlugin, OceanDebugTexturePlugin));
     });
     app.step_until("the ocean simulation", 300, |app| {
-        app.render_world()
-            .get_resource::<OceanBuffers>()
-            .is_some_and(|b| !b.spectrum_pending)
+        bevy_ocean::headless::ocean_simulates(&app.app)
     });
     {
         let world = app.app.world_mut();
@@ -99,9 +96,9 @@ fn the_initial_spectrum_is_drawn_centred_on_a_log_scale() {
         scale,
         ..default()
     });
-    let s = settings();
-    let band = s.cascade_bands()[0];
-    let h0 = initial_spectrum(&s.spectrum_params(), &band, N, s.seed, 0);
+    let s = OceanSea::new(&settings());
+    let band = s.bands[0];
+    let h0 = initial_spectrum(&s.spectrum, &band, N, s.settings.seed, 0);
     let debug = app.app.world().resource::<OceanDebugTexture>().clone();
     let shown = app.read_rgba8(&debug.image);
     let mut worst = 0i32;

@@ -27,7 +27,7 @@ use bevy::{
     shader::ShaderDefVal,
 };
 
-use crate::harness::{GpuApp, GpuAppOptions, chosen_adapter, f16_to_f32};
+use bevy_ocean_dev::harness::{GpuApp, GpuAppOptions, chosen_adapter, f16_to_f32};
 
 /// Workgroup edge of the pattern shader; handed to WGSL as the `WORKGROUP_SIZE` shader def.
 const WORKGROUP_SIZE: u32 = 8;
@@ -169,7 +169,7 @@ fn init_pattern_pipeline(
     commands.insert_resource(PatternPipeline { layout, pipeline });
 }
 
-#[allow(
+#[expect(
     clippy::too_many_arguments,
     reason = "a prepare system takes what it binds"
 )]

@@ -3,9 +3,9 @@
 use std::time::Duration;
 
 use bevy::{math::DVec2, prelude::default};
-use bevy_ocean::{prelude::*, query::OceanWaveQuery, sim::OceanBuffers};
+use bevy_ocean::{prelude::*, query::OceanWaveQuery};
 
-use crate::harness::{GpuApp, GpuAppOptions, TextureData};
+use bevy_ocean_dev::harness::{GpuApp, GpuAppOptions, TextureData};
 
 /// Bilinear sample of channel `c` of every layer, summed, at world point `p` (texel i at i·L/N).
 fn gpu_field(texture: &TextureData, tiles: &[f64], c: u32, p: DVec2) -> f64 {
@@ -37,7 +37,7 @@ fn queries_agree_with_the_gpu_within_a_millimetre() {
         ..default()
     };
     settings.validate();
-    let hs = settings.significant_wave_height();
+    let hs = OceanSea::new(&settings).significant_wave_height;
     assert!((0.5..2.0).contains(&hs), "H_s {hs}");
     let mut app = GpuApp::with_options(
         GpuAppOptions {
@@ -49,9 +49,7 @@ fn queries_agree_with_the_gpu_within_a_millimetre() {
         },
     );
     app.step_until("the ocean simulation", 300, |app| {
-        app.render_world()
-            .get_resource::<OceanBuffers>()
-            .is_some_and(|b| !b.spectrum_pending)
+        bevy_ocean::headless::ocean_simulates(&app.app)
     });
     app.step(2);
     let time = app.app.world().resource::<OceanClock>().seconds;
@@ -63,7 +61,7 @@ fn queries_agree_with_the_gpu_within_a_millimetre() {
         .iter()
         .map(|c| f64::from(c.tile_length))
         .collect();
-    let mut query = OceanWaveQuery::new(&settings);
+    let mut query = OceanWaveQuery::new(&OceanSea::new(&settings));
     let points: Vec<DVec2> = (0..300)
         .map(|i| {
             let a = f64::from(i);

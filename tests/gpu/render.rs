@@ -20,9 +20,9 @@ use bevy::{
     prelude::*,
     render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages},
 };
-use bevy_ocean::{prelude::*, sim::OceanBuffers};
+use bevy_ocean::prelude::*;
 
-use crate::harness::{GpuApp, RgbaImage, TextureData};
+use bevy_ocean_dev::harness::{GpuApp, RgbaImage, TextureData};
 
 /// What a test scene varies.
 #[derive(Clone)]
@@ -201,11 +201,8 @@ fn render(scene: Scene) -> Rendered {
         app,
         target: target.unwrap(),
     };
-    let fft_size = scene.settings.fft_size;
     rendered.app.step_until("the ocean simulation", 300, |app| {
-        app.render_world()
-            .get_resource::<OceanBuffers>()
-            .is_some_and(|b| b.fft_size == fft_size && !b.spectrum_pending)
+        bevy_ocean::headless::ocean_simulates(&app.app)
     });
     // Material, pipelines and (for the sky image) the cubemap and its filtering.
     rendered.app.step(4);
@@ -452,7 +449,7 @@ fn the_atmosphere_is_drawn_and_reflected() {
     // ocean in the scene and in a window), so the scene runs in a child process of this test
     // binary. On a hardware adapter it must pass; on a software one only that crash (a signal,
     // not a failed assertion) is tolerated, and said.
-    let _lock = crate::harness::gpu_lock();
+    let _lock = bevy_ocean_dev::harness::gpu_lock();
     let status = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
@@ -466,7 +463,7 @@ fn the_atmosphere_is_drawn_and_reflected() {
         return;
     }
     let crashed = std::os::unix::process::ExitStatusExt::signal(&status).is_some();
-    if crashed && crate::harness::chosen_adapter().is_software() {
+    if crashed && bevy_ocean_dev::harness::chosen_adapter().is_software() {
         eprintln!(
             "the atmosphere scene crashed the software Vulkan driver ({status}); a known \
              lavapipe crash with Bevy's atmosphere, checked on hardware GPUs only"

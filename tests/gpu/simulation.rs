@@ -6,12 +6,16 @@ use std::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ocean::{
+    headless::ocean_simulates,
     prelude::*,
     reference::{Field, ReferenceCascade, ReferenceFields},
-    sim::{OceanBuffers, OceanImages, OceanTexturePrecision},
+    sim::{OceanFrameStats, OceanImages, OceanPass, OceanSimulationStatus, OceanTexturePrecision},
 };
 
-use crate::harness::{GpuApp, GpuAppOptions, TextureData};
+use bevy_ocean_dev::{
+    harness::{GpuApp, GpuAppOptions},
+    metrics::{FIELD_CHANNELS, JACOBIAN_CHANNEL, relative_l2},
+};
 
 /// Small but complete: two cascades, swell, finite depth, capillary waves, strong chop.
 fn test_settings() -> OceanSettings {
@@ -54,48 +58,20 @@ fn ocean_app_with(
 
 /// Steps until the simulation has run for the current settings (shaders load asynchronously).
 fn wait_for_simulation(app: &mut GpuApp) {
-    let fft_size = app.app.world().resource::<OceanSettings>().fft_size;
-    app.step_until("the ocean simulation", 300, |app| {
-        app.render_world()
-            .get_resource::<OceanBuffers>()
-            .is_some_and(|b| b.fft_size == fft_size && !b.spectrum_pending)
-    });
+    app.step_until("the ocean simulation", 300, |app| ocean_simulates(&app.app));
 }
 
 fn reference_fields(settings: &OceanSettings, time: f64) -> Vec<ReferenceFields> {
-    ReferenceCascade::all(settings)
+    ReferenceCascade::all(&OceanSea::new(settings))
         .iter()
         .map(|cascade| cascade.fields(time))
         .collect()
 }
 
-/// Relative L2 error of a GPU channel against a reference field.
-fn relative_l2(gpu: &[f32], reference: &[f64], scale: f64) -> f64 {
-    assert_eq!(gpu.len(), reference.len());
-    let err: f64 = gpu
-        .iter()
-        .zip(reference)
-        .map(|(&g, &r)| (f64::from(g) - scale * r).powi(2))
-        .sum();
-    let norm: f64 = reference.iter().map(|r| (scale * r).powi(2)).sum();
-    (err / norm).sqrt()
-}
-
-pub(crate) struct Readback {
-    pub(crate) displacement: TextureData,
-    pub(crate) derivatives: TextureData,
-    pub(crate) foam: TextureData,
-    pub(crate) time: f64,
-}
+pub(crate) use bevy_ocean_dev::metrics::Readback;
 
 pub(crate) fn read(app: &GpuApp) -> Readback {
-    let images = app.app.world().resource::<OceanImages>().clone();
-    Readback {
-        displacement: app.read_texture(&images.displacement),
-        derivatives: app.read_texture(&images.derivatives),
-        foam: app.read_texture(&images.foam),
-        time: app.app.world().resource::<OceanClock>().seconds,
-    }
+    Readback::of(app)
 }
 
 /// Every channel of every texture of every cascade within `tolerance` (relative L2) of the
@@ -110,68 +86,12 @@ pub(crate) fn compare_with_reference(
     let mut worst: f64 = 0.0;
     for (c, fields) in reference.iter().enumerate() {
         let c = c as u32;
-        let jacobian = fields.jacobian(lambda);
-        let checks: [(&str, &TextureData, u32, &[f64], f64); 9] = [
-            (
-                "λD_x",
-                &readback.displacement,
-                0,
-                fields.get(Field::DisplacementX),
-                lambda,
-            ),
-            (
-                "h",
-                &readback.displacement,
-                1,
-                fields.get(Field::Height),
-                1.0,
-            ),
-            (
-                "λD_z",
-                &readback.displacement,
-                2,
-                fields.get(Field::DisplacementZ),
-                lambda,
-            ),
-            (
-                "λ∂D_x/∂z",
-                &readback.displacement,
-                3,
-                fields.get(Field::DxDz),
-                lambda,
-            ),
-            (
-                "∂h/∂x",
-                &readback.derivatives,
-                0,
-                fields.get(Field::SlopeX),
-                1.0,
-            ),
-            (
-                "∂h/∂z",
-                &readback.derivatives,
-                1,
-                fields.get(Field::SlopeZ),
-                1.0,
-            ),
-            (
-                "λ∂D_x/∂x",
-                &readback.derivatives,
-                2,
-                fields.get(Field::DxDx),
-                lambda,
-            ),
-            (
-                "λ∂D_z/∂z",
-                &readback.derivatives,
-                3,
-                fields.get(Field::DzDz),
-                lambda,
-            ),
-            ("J", &readback.foam, 1, &jacobian, 1.0),
-        ];
-        for (name, texture, channel, expected, scale) in checks {
-            let error = relative_l2(&texture.channel(c, channel), expected, scale);
+        for channel in FIELD_CHANNELS.iter().chain([&JACOBIAN_CHANNEL]) {
+            let name = channel.name;
+            let error = relative_l2(
+                &readback.channel(channel, c),
+                &channel.expected(fields, lambda),
+            );
             eprintln!("cascade {c} {name}: relative L2 {error:.2e}");
             assert!(
                 error < tolerance,
@@ -264,12 +184,7 @@ fn zero_choppiness_skips_the_displacement_transforms() {
         };
         let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
         app.step(1);
-        let frame = app
-            .render_world()
-            .resource::<OceanBuffers>()
-            .frame
-            .get()
-            .field_count;
+        let frame = app.render_world().resource::<OceanFrameStats>().fields;
         assert_eq!(frame, 2, "{algorithm:?}: {frame} packed fields transformed");
         let readback = read(&app);
         // No displacement, J = 1 exactly, the height still the reference's.
@@ -292,7 +207,7 @@ fn zero_choppiness_skips_the_displacement_transforms() {
         }
         let reference = reference_fields(&settings, readback.time);
         let h = readback.displacement.channel(0, 1);
-        let error = relative_l2(&h, reference[0].get(Field::Height), 1.0);
+        let error = relative_l2(&h, reference[0].get(Field::Height));
         assert!(
             error < REFERENCE_TOLERANCE,
             "{algorithm:?}: h error {error:.2e}"
@@ -510,8 +425,8 @@ fn initial_spectrum_runs_only_when_its_settings_change() {
     let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
     let ran = |app: &GpuApp| {
         app.render_world()
-            .resource::<OceanBuffers>()
-            .run_initial_spectrum
+            .resource::<OceanFrameStats>()
+            .initial_spectrum
     };
     // It ran on the frame the simulation became ready, and not since.
     assert!(ran(&app));
@@ -556,7 +471,7 @@ fn initial_spectrum_runs_only_when_its_settings_change() {
 #[test]
 fn every_stage_reports_its_time_to_render_diagnostics() {
     // Small on a software rasteriser; the H100 target configuration on a real GPU.
-    let software = crate::harness::chosen_adapter().is_software();
+    let software = bevy_ocean_dev::harness::chosen_adapter().is_software();
     let (fft_size, tiles, frames) = if software {
         (64, vec![120.0, 21.0], 20)
     } else {
@@ -607,18 +522,13 @@ fn stage_times(settings: OceanSettings, frames: u32, precision: Option<OceanText
         .resource::<bevy::render::renderer::RenderDevice>()
         .features()
         .contains(bevy::render::render_resource::WgpuFeatures::TIMESTAMP_QUERY);
-    let stages: &[&str] = match algorithm {
-        OceanFftAlgorithm::Stockham => &["fft_rows", "fft_columns", "assemble", "mips"],
-        OceanFftAlgorithm::Radix2Baseline => {
-            &["fft_radix2_evolve", "fft_radix2_stages", "assemble", "mips"]
-        }
-    };
+    let stages = OceanPass::step(algorithm);
     let mut gpu_ms: Vec<Vec<f64>> = vec![Vec::new(); stages.len()];
     for _ in 0..frames {
         app.step(1);
         let store = app.app.world().resource::<DiagnosticsStore>();
         for (i, stage) in stages.iter().enumerate() {
-            let path = format!("render/ocean/{stage}/elapsed_gpu");
+            let path = stage.gpu_time_path();
             if let Some(value) = store
                 .iter()
                 .find(|d| d.path().as_str() == path)
@@ -631,7 +541,7 @@ fn stage_times(settings: OceanSettings, frames: u32, precision: Option<OceanText
     let store = app.app.world().resource::<DiagnosticsStore>();
     let paths: Vec<&str> = store.iter().map(|d| d.path().as_str()).collect();
     for stage in stages {
-        let cpu = format!("render/ocean/{stage}/elapsed_cpu");
+        let cpu = stage.cpu_time_path();
         assert!(
             paths.contains(&cpu.as_str()),
             "no {cpu} diagnostic in {paths:?}"
@@ -640,6 +550,7 @@ fn stage_times(settings: OceanSettings, frames: u32, precision: Option<OceanText
     if timestamps {
         let mut total = 0.0;
         for (stage, samples) in stages.iter().zip(&mut gpu_ms) {
+            let stage = stage.name();
             assert!(!samples.is_empty(), "no GPU time for {stage}");
             samples.sort_by(f64::total_cmp);
             let median = samples[samples.len() / 2];
@@ -651,7 +562,7 @@ fn stage_times(settings: OceanSettings, frames: u32, precision: Option<OceanText
                 p95 * 1000.0,
                 samples.len(),
                 app.app.world().resource::<OceanSettings>().cascades.len(),
-                crate::harness::chosen_adapter().name
+                bevy_ocean_dev::harness::chosen_adapter().name
             );
         }
         eprintln!(
@@ -682,7 +593,8 @@ fn cascade_errors(
     for (texture, channel, field, scale, needs) in checks {
         let gpu = texture.channel(c, channel);
         if fields >= needs {
-            worst = worst.max(relative_l2(&gpu, reference.get(field), scale));
+            let expected: Vec<f64> = reference.get(field).iter().map(|v| v * scale).collect();
+            worst = worst.max(relative_l2(&gpu, &expected));
         } else {
             assert!(
                 gpu.iter().all(|&v| v == 0.0),
@@ -695,7 +607,6 @@ fn cascade_errors(
 
 #[test]
 fn field_sets_compute_only_their_fields_and_foam_off_clears_once() {
-    use bevy_ocean::sim::OceanFrameStats;
     let stats = |app: &GpuApp| *app.render_world().resource::<OceanFrameStats>();
     let mut settings = OceanSettings {
         foam: OceanFoamSettings {
@@ -770,7 +681,6 @@ fn field_sets_compute_only_their_fields_and_foam_off_clears_once() {
 
 #[test]
 fn round_robin_updates_the_most_stale_cascade_at_the_exact_time() {
-    use bevy_ocean::sim::OceanFrameStats;
     let settings = OceanSettings {
         cascades: [120.0, 21.0, 4.0]
             .map(|tile_length| OceanCascade { tile_length })
@@ -779,13 +689,16 @@ fn round_robin_updates_the_most_stale_cascade_at_the_exact_time() {
         ..test_settings()
     };
     let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
-    let cascades = ReferenceCascade::all(&settings);
+    let cascades = ReferenceCascade::all(&OceanSea::new(&settings));
     let mut order = Vec::new();
     for _ in 0..6 {
         app.step(1);
         let seen = *app.render_world().resource::<OceanFrameStats>();
         assert_eq!(seen.cascades, 1, "{seen:?}");
-        let times = app.render_world().resource::<OceanBuffers>().cascade_steps;
+        let times = app
+            .render_world()
+            .resource::<OceanSimulationStatus>()
+            .cascade_times;
         let now = app.app.world().resource::<OceanClock>().seconds;
         let updated: Vec<usize> = (0..3).filter(|&c| times[c] == Some(now)).collect();
         assert_eq!(updated.len(), 1, "{times:?} at {now}");

@@ -8,6 +8,10 @@
 use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub mod ranges;
+
+pub use ranges::{OceanRange, OceanScale};
+
 use crate::fft::{FFT_SIZES, MAX_FFT_SIZE, MIN_FFT_SIZE};
 use crate::spectrum::{
     self, CascadeBand, DispersionParams, JonswapParams, SpectrumParams, SpreadingParams,
@@ -26,18 +30,21 @@ pub const PRESETS: [&str; 6] = [
 
 /// The RON text of every preset, compiled in (see [`OceanSettings::preset`]).
 const PRESET_FILES: [(&str, &str); 6] = [
-    ("calm", include_str!("../assets/ocean/calm.ron")),
+    ("calm", include_str!("../../assets/ocean/calm.ron")),
     (
         "moderate_breeze",
-        include_str!("../assets/ocean/moderate_breeze.ron"),
+        include_str!("../../assets/ocean/moderate_breeze.ron"),
     ),
-    ("gale", include_str!("../assets/ocean/gale.ron")),
-    ("storm", include_str!("../assets/ocean/storm.ron")),
+    ("gale", include_str!("../../assets/ocean/gale.ron")),
+    ("storm", include_str!("../../assets/ocean/storm.ron")),
     (
         "shallow_coast",
-        include_str!("../assets/ocean/shallow_coast.ron"),
+        include_str!("../../assets/ocean/shallow_coast.ron"),
     ),
-    ("long_swell", include_str!("../assets/ocean/long_swell.ron")),
+    (
+        "long_swell",
+        include_str!("../../assets/ocean/long_swell.ron"),
+    ),
 ];
 
 /// The loop period is at least this many peak periods (see `OceanSettings::loop_period`).
@@ -45,6 +52,19 @@ pub const MIN_LOOPS_PER_PEAK: f64 = 32.0;
 
 /// Most cascades an ocean can have.
 pub const MAX_CASCADES: usize = 4;
+
+/// The default FFT size N.
+pub const DEFAULT_FFT_SIZE: u32 = 256;
+
+/// Tile lengths of the default cascades, m, longest first.
+pub const DEFAULT_TILE_LENGTHS: [f32; 3] = [500.0, 85.0, 13.0];
+
+/// The default cascades ([`DEFAULT_TILE_LENGTHS`]).
+pub fn default_cascades() -> Vec<OceanCascade> {
+    DEFAULT_TILE_LENGTHS
+        .map(|tile_length| OceanCascade { tile_length })
+        .to_vec()
+}
 
 /// Water depth.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
@@ -70,7 +90,8 @@ impl OceanDepth {
 #[derive(Clone, Copy, Debug, PartialEq, Reflect, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OceanCascade {
-    /// Side of the tile, m, in [1, 100 000]. Cascades are ordered from the longest tile down.
+    /// Side of the tile, m, in [1, 100 000]. Default 250 (a new cascade; the default settings
+    /// have [`DEFAULT_TILE_LENGTHS`]). Cascades are ordered from the longest tile down.
     /// The cascade simulates wavelengths from the previous cascade's shortest down to
     /// `samples_per_wavelength · tile_length / fft_size`.
     pub tile_length: f32,
@@ -78,7 +99,9 @@ pub struct OceanCascade {
 
 impl Default for OceanCascade {
     fn default() -> Self {
-        Self { tile_length: 250.0 }
+        Self {
+            tile_length: ranges::TILE_LENGTH.default,
+        }
     }
 }
 
@@ -106,9 +129,9 @@ impl Default for OceanFoamSettings {
     fn default() -> Self {
         Self {
             enabled: true,
-            threshold: 0.5,
-            growth: 8.0,
-            decay: 0.6,
+            threshold: ranges::FOAM_THRESHOLD.default,
+            growth: ranges::FOAM_GROWTH.default,
+            decay: ranges::FOAM_DECAY.default,
         }
     }
 }
@@ -215,25 +238,23 @@ pub struct OceanSettings {
 impl Default for OceanSettings {
     fn default() -> Self {
         Self {
-            gravity: 9.81,
+            gravity: ranges::GRAVITY.default,
             depth: OceanDepth::Deep,
-            wind_speed: 10.0,
-            wind_direction: 0.0,
-            fetch: 100_000.0,
-            peak_enhancement: 3.3,
-            swell: 0.0,
-            spread_blend: 1.0,
-            short_wave_fade: 0.01,
+            wind_speed: ranges::WIND_SPEED.default,
+            wind_direction: ranges::WIND_DIRECTION.default,
+            fetch: ranges::FETCH.default,
+            peak_enhancement: ranges::PEAK_ENHANCEMENT.default,
+            swell: ranges::SWELL.default,
+            spread_blend: ranges::SPREAD_BLEND.default,
+            short_wave_fade: ranges::SHORT_WAVE_FADE.default,
             capillary_waves: true,
-            choppiness: 1.0,
+            choppiness: ranges::CHOPPINESS.default,
             seed: 1,
-            time_scale: 1.0,
-            loop_period: 1000.0,
-            fft_size: 256,
-            samples_per_wavelength: 4.0,
-            cascades: [500.0, 85.0, 13.0]
-                .map(|tile_length| OceanCascade { tile_length })
-                .to_vec(),
+            time_scale: ranges::TIME_SCALE.default,
+            loop_period: ranges::LOOP_PERIOD.default,
+            fft_size: DEFAULT_FFT_SIZE,
+            samples_per_wavelength: ranges::SAMPLES_PER_WAVELENGTH.default,
+            cascades: default_cascades(),
             fft_algorithm: OceanFftAlgorithm::Stockham,
             fields: OceanFields::All,
             cascades_per_frame: 0,
@@ -241,31 +262,6 @@ impl Default for OceanSettings {
             foam: OceanFoamSettings::default(),
         }
     }
-}
-
-/// Physical read-outs of the simulated sea (for GUIs and logs), from
-/// [`OceanSettings::sea_state`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct OceanSeaState {
-    /// Significant wave height H_s = 4√m0 of the simulated (band-limited, discrete) sea, m.
-    pub significant_wave_height: f64,
-    /// H_s of the continuous spectrum over all wavelengths, m (what the sea would have with
-    /// every wave simulated).
-    pub continuous_wave_height: f64,
-    /// Peak period 2π/ω_p of the wind sea, s (0 in a calm).
-    pub peak_period: f64,
-    /// Wavelength of the peak, m (0 in a calm).
-    pub peak_wavelength: f64,
-    /// Beaufort number of the wind, 0–12: round((U₁₀ / 0.836)^(2/3)).
-    pub beaufort: u8,
-}
-
-/// Beaufort number of a wind speed U₁₀ (m/s): `round((U / 0.836 m/s)^(2/3))`, 0–12.
-pub fn beaufort_number(wind_speed: f64) -> u8 {
-    (wind_speed.max(0.0) / 0.836)
-        .powf(2.0 / 3.0)
-        .round()
-        .min(12.0) as u8
 }
 
 /// A setting that was out of range and was clamped (or reset), naming the field.
@@ -296,19 +292,28 @@ impl Checker {
         });
     }
 
-    /// Clamps `value` into [min, max] (NaN: `default`), warning when it changes.
-    pub(crate) fn range(&mut self, field: &str, value: &mut f32, min: f32, max: f32, default: f32) {
+    /// Clamps `value` into `range` (NaN: its default), warning under the range's field name
+    /// when it changes.
+    pub(crate) fn clamp(&mut self, range: &OceanRange, value: &mut f32) {
+        self.clamp_named(range.field, range, value);
+    }
+
+    /// [`Self::clamp`] under another field name (e.g. `cascades[2].tile_length`).
+    pub(crate) fn clamp_named(&mut self, field: &str, range: &OceanRange, value: &mut f32) {
         if value.is_nan() {
             self.warn(
                 field,
-                format!("NaN is not a value; using the default {default}"),
+                format!("NaN is not a value; using the default {}", range.default),
             );
-            *value = default;
-        } else if *value < min || *value > max {
-            let clamped = value.clamp(min, max);
+            *value = range.default;
+        } else if !range.contains(*value) {
+            let clamped = range.clamp(*value);
             self.warn(
                 field,
-                format!("{value} is outside [{min}, {max}]; clamped to {clamped}"),
+                format!(
+                    "{value} is outside [{}, {}]; clamped to {clamped}",
+                    range.min, range.max
+                ),
             );
             *value = clamped;
         }
@@ -316,64 +321,35 @@ impl Checker {
 }
 
 impl OceanSettings {
-    /// Clamps every field into its range and returns one warning per field that was changed.
-    /// Valid settings are left untouched and return no warning.
+    /// Clamps every field into its range (the table of [`ranges`]) and returns one warning per
+    /// field that was changed. Valid settings are left untouched and return no warning.
     pub fn validate(&mut self) -> Vec<OceanSettingsWarning> {
-        let d = Self::default();
         let mut c = Checker::default();
-        c.range("gravity", &mut self.gravity, 0.1, 100.0, d.gravity);
+        c.clamp(&ranges::GRAVITY, &mut self.gravity);
         if let OceanDepth::Finite(depth) = &mut self.depth {
-            c.range("depth", depth, 0.1, 10_000.0, 100.0);
+            c.clamp(&ranges::DEPTH, depth);
         }
-        c.range("wind_speed", &mut self.wind_speed, 0.0, 60.0, d.wind_speed);
+        c.clamp(&ranges::WIND_SPEED, &mut self.wind_speed);
         if !self.wind_direction.is_finite() {
             c.warn(
-                "wind_direction",
+                ranges::WIND_DIRECTION.field,
                 format!("{} is not an angle; using 0", self.wind_direction),
             );
-            self.wind_direction = 0.0;
-        } else if !(-180.0..180.0).contains(&self.wind_direction) {
+            self.wind_direction = ranges::WIND_DIRECTION.default;
+        } else if !(ranges::WIND_DIRECTION.min..ranges::WIND_DIRECTION.max)
+            .contains(&self.wind_direction)
+        {
             // Wrapping is not clamping: no warning.
             self.wind_direction = (self.wind_direction + 180.0).rem_euclid(360.0) - 180.0;
         }
-        c.range("fetch", &mut self.fetch, 10.0, 1e7, d.fetch);
-        c.range(
-            "peak_enhancement",
-            &mut self.peak_enhancement,
-            1.0,
-            10.0,
-            d.peak_enhancement,
-        );
-        c.range("swell", &mut self.swell, 0.0, 1.0, d.swell);
-        c.range(
-            "spread_blend",
-            &mut self.spread_blend,
-            0.0,
-            1.0,
-            d.spread_blend,
-        );
-        c.range(
-            "short_wave_fade",
-            &mut self.short_wave_fade,
-            0.0,
-            10.0,
-            d.short_wave_fade,
-        );
-        c.range("choppiness", &mut self.choppiness, 0.0, 3.0, d.choppiness);
-        c.range(
-            "time_scale",
-            &mut self.time_scale,
-            -10.0,
-            10.0,
-            d.time_scale,
-        );
-        c.range(
-            "loop_period",
-            &mut self.loop_period,
-            60.0,
-            1e6,
-            d.loop_period,
-        );
+        c.clamp(&ranges::FETCH, &mut self.fetch);
+        c.clamp(&ranges::PEAK_ENHANCEMENT, &mut self.peak_enhancement);
+        c.clamp(&ranges::SWELL, &mut self.swell);
+        c.clamp(&ranges::SPREAD_BLEND, &mut self.spread_blend);
+        c.clamp(&ranges::SHORT_WAVE_FADE, &mut self.short_wave_fade);
+        c.clamp(&ranges::CHOPPINESS, &mut self.choppiness);
+        c.clamp(&ranges::TIME_SCALE, &mut self.time_scale);
+        c.clamp(&ranges::LOOP_PERIOD, &mut self.loop_period);
         if !FFT_SIZES.contains(&self.fft_size) {
             let clamped = self
                 .fft_size
@@ -390,19 +366,16 @@ impl OceanSettings {
             );
             self.fft_size = clamped;
         }
-        c.range(
-            "samples_per_wavelength",
+        c.clamp(
+            &ranges::SAMPLES_PER_WAVELENGTH,
             &mut self.samples_per_wavelength,
-            2.0,
-            16.0,
-            d.samples_per_wavelength,
         );
         if self.cascades.is_empty() {
             c.warn(
                 "cascades",
                 "an ocean needs at least one cascade; using the default three".into(),
             );
-            self.cascades = d.cascades.clone();
+            self.cascades = default_cascades();
         } else if self.cascades.len() > MAX_CASCADES {
             c.warn(
                 "cascades",
@@ -413,12 +386,10 @@ impl OceanSettings {
             );
         }
         for (i, cascade) in self.cascades.iter_mut().enumerate() {
-            c.range(
+            c.clamp_named(
                 &format!("cascades[{i}].tile_length"),
+                &ranges::TILE_LENGTH,
                 &mut cascade.tile_length,
-                1.0,
-                1e5,
-                OceanCascade::default().tile_length,
             );
         }
         let sorted = self
@@ -458,7 +429,8 @@ impl OceanSettings {
         )
         .peak_omega;
         if peak.is_finite() {
-            let needed = (MIN_LOOPS_PER_PEAK * std::f64::consts::TAU / peak).min(1e6) as f32;
+            let needed = (MIN_LOOPS_PER_PEAK * std::f64::consts::TAU / peak)
+                .min(f64::from(ranges::LOOP_PERIOD.max)) as f32;
             if self.loop_period < needed {
                 c.warn(
                     "loop_period",
@@ -472,15 +444,9 @@ impl OceanSettings {
             }
         }
         let foam = &mut self.foam;
-        c.range(
-            "foam.threshold",
-            &mut foam.threshold,
-            -1.0,
-            2.0,
-            d.foam.threshold,
-        );
-        c.range("foam.growth", &mut foam.growth, 0.0, 1000.0, d.foam.growth);
-        c.range("foam.decay", &mut foam.decay, 0.0, 100.0, d.foam.decay);
+        c.clamp(&ranges::FOAM_THRESHOLD, &mut foam.threshold);
+        c.clamp(&ranges::FOAM_GROWTH, &mut foam.growth);
+        c.clamp(&ranges::FOAM_DECAY, &mut foam.decay);
         c.0
     }
 
@@ -508,8 +474,9 @@ impl OceanSettings {
             .expect("OceanSettings always serialises")
     }
 
-    /// The spectrum these settings describe (assumes validated settings).
-    pub fn spectrum_params(&self) -> SpectrumParams {
+    /// The spectrum these settings describe (assumes validated settings). Derived once per
+    /// settings change by [`crate::sea::OceanSea`]: read it there.
+    pub(crate) fn spectrum_params(&self) -> SpectrumParams {
         let gravity = f64::from(self.gravity);
         SpectrumParams {
             dispersion: DispersionParams {
@@ -536,8 +503,9 @@ impl OceanSettings {
         }
     }
 
-    /// The wavenumber band of every cascade (assumes validated settings).
-    pub fn cascade_bands(&self) -> Vec<CascadeBand> {
+    /// The wavenumber band of every cascade (assumes validated settings). Derived once per
+    /// settings change by [`crate::sea::OceanSea`]: read it there.
+    pub(crate) fn cascade_bands(&self) -> Vec<CascadeBand> {
         let lengths: Vec<f64> = self
             .cascades
             .iter()
@@ -550,23 +518,10 @@ impl OceanSettings {
         )
     }
 
-    /// Physical read-outs of the sea these (validated) settings simulate.
-    pub fn sea_state(&self) -> OceanSeaState {
-        let params = self.spectrum_params();
-        OceanSeaState {
-            significant_wave_height: self.significant_wave_height(),
-            continuous_wave_height: spectrum::significant_wave_height(spectrum::band_variance(
-                &params, 1e-4, 1e4,
-            )),
-            peak_period: spectrum::peak_period(&params),
-            peak_wavelength: spectrum::peak_wavelength(&params),
-            beaufort: beaufort_number(f64::from(self.wind_speed)),
-        }
-    }
-
     /// Packed complex fields the GPU transforms per cascade and step, 1 to 4 (see
-    /// [`OceanFields`]): h + iλ∂D_x/∂z, the slopes, the displacement, its derivatives.
-    pub fn packed_field_count(&self) -> u32 {
+    /// [`OceanFields`]): h + iλ∂D_x/∂z, the slopes, the displacement, its derivatives. Read it
+    /// from [`crate::sea::OceanSea::packed_field_count`].
+    pub(crate) fn packed_field_count(&self) -> u32 {
         let requested = match self.fields {
             OceanFields::Height => 1,
             OceanFields::Slopes => 2,
@@ -583,22 +538,12 @@ impl OceanSettings {
             requested
         }
     }
-
-    /// Significant wave height H_s of the simulated (band-limited, discrete) sea, m.
-    pub fn significant_wave_height(&self) -> f64 {
-        let params = self.spectrum_params();
-        let variance: f64 = self
-            .cascade_bands()
-            .iter()
-            .map(|band| spectrum::discrete_variance(&params, band, self.fft_size))
-            .sum();
-        spectrum::significant_wave_height(variance)
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sea::{OceanSea, beaufort_number};
 
     #[test]
     fn defaults_are_valid() {
@@ -612,8 +557,8 @@ mod tests {
     fn packed_fields_follow_the_field_set_chop_and_foam() {
         let with = |fields, choppiness, foam| {
             let mut s = OceanSettings {
-                fields,
                 choppiness,
+                fields,
                 ..default()
             };
             s.foam.enabled = foam;
@@ -698,8 +643,8 @@ mod tests {
         assert_eq!(beaufort_number(10.0), 5);
         assert_eq!(beaufort_number(20.0), 8);
         assert_eq!(beaufort_number(60.0), 12);
-        let state = OceanSettings::default().sea_state();
-        assert_eq!(state.beaufort, 5);
+        let state = OceanSea::new(&OceanSettings::default());
+        assert_eq!(state.beaufort(), 5);
         // The cascades simulate most of the spectrum's energy.
         let ratio = state.significant_wave_height / state.continuous_wave_height;
         assert!((0.9..=1.01).contains(&ratio), "{state:?}");
@@ -709,11 +654,10 @@ mod tests {
             (state.peak_wavelength - deep).abs() / deep < 1e-3,
             "{state:?}"
         );
-        let calm = OceanSettings {
+        let calm = OceanSea::new(&OceanSettings {
             wind_speed: 0.0,
             ..Default::default()
-        }
-        .sea_state();
+        });
         assert_eq!(calm.significant_wave_height, 0.0);
         assert_eq!(calm.peak_period, 0.0);
     }
@@ -769,7 +713,7 @@ mod tests {
                 ..Default::default()
             };
             s.validate();
-            let hs = s.significant_wave_height();
+            let hs = OceanSea::new(&s).significant_wave_height;
             assert!(hs.is_finite() && hs >= 0.0, "value {v}: H_s = {hs}");
         }
     }
@@ -778,7 +722,7 @@ mod tests {
     fn moderate_sea_has_a_plausible_wave_height() {
         // 10 m/s over 100 km: a fetch-limited sea of about 1.4 m significant height
         // (fully developed it would be ~2.1 m).
-        let hs = OceanSettings::default().significant_wave_height();
+        let hs = OceanSea::new(&OceanSettings::default()).significant_wave_height;
         assert!((1.0..2.2).contains(&hs), "H_s = {hs}");
     }
 
@@ -814,7 +758,7 @@ mod tests {
                 spectrum::band_gaps(&settings.cascade_bands()).is_empty(),
                 "{name}: cascades leave gaps"
             );
-            heights.push((name, settings.significant_wave_height()));
+            heights.push((name, OceanSea::new(&settings).significant_wave_height));
         }
         // The compiled-in copies are these files.
         for name in PRESETS {

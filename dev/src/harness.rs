@@ -13,11 +13,6 @@
 //! Every wgpu validation or out-of-memory error raised while stepping is captured and turns into a
 //! test failure at the next [`GpuApp::step`] (see [`GpuApp::render_errors`]).
 
-#![allow(
-    dead_code,
-    reason = "each test module uses a different part of the harness"
-)]
-
 use std::sync::{Mutex, MutexGuard, Once, OnceLock};
 use std::time::Duration;
 
@@ -84,7 +79,8 @@ pub fn chosen_adapter() -> &'static ChosenAdapter {
         desc.backends = Backends::VULKAN;
         let instance = wgpu::Instance::new(desc);
         let adapters = bevy::tasks::block_on(instance.enumerate_adapters(Backends::VULKAN));
-        let mut infos: Vec<wgpu::AdapterInfo> = adapters.iter().map(|a| a.get_info()).collect();
+        let mut infos: Vec<wgpu::AdapterInfo> =
+            adapters.iter().map(wgpu::Adapter::get_info).collect();
         if infos.is_empty() {
             return Err(format!("no Vulkan adapter found: {INSTALL_HINT}"));
         }
@@ -119,7 +115,8 @@ pub fn chosen_adapter() -> &'static ChosenAdapter {
 pub fn gpu_lock() -> MutexGuard<'static, ()> {
     static LOCK: Mutex<()> = Mutex::new(());
     // A test that panicked while holding the lock poisons it; the next test may still run.
-    LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    LOCK.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// Render errors captured by the harness's [`RenderErrorHandler`], in the main world.

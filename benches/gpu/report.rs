@@ -1,0 +1,212 @@
+//! The bench's report: percentiles, the Pareto front of time against error, the CSV table and
+//! the SVG plot.
+
+use std::fmt::Write as _;
+
+use bevy_ocean_dev::ceilings::Ceilings;
+
+use crate::Row;
+
+/// Median and 95th percentile.
+pub(crate) fn median_p95(mut values: Vec<f64>) -> (f64, f64) {
+    if values.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    values.sort_by(f64::total_cmp);
+    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+    (at(0.5), at(0.95))
+}
+
+/// The x axis of the plot: GPU time where timestamps measure the GPU, else wall time.
+pub(crate) fn time_axis(row: &Row, timestamps: bool) -> f64 {
+    if timestamps && row.step_median_us.is_finite() {
+        row.step_median_us
+    } else if timestamps && row.span_us.is_finite() {
+        row.span_us
+    } else {
+        row.wall_ms * 1e3
+    }
+}
+
+pub(crate) fn mark_pareto(rows: &mut [Row], timestamps: bool) {
+    let points: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (time_axis(r, timestamps), r.pareto_error))
+        .collect();
+    for (i, row) in rows.iter_mut().enumerate() {
+        let (t, e) = points[i];
+        row.pareto = !points
+            .iter()
+            .enumerate()
+            .any(|(j, &(tj, ej))| j != i && tj <= t && ej <= e && (tj < t || ej < e));
+    }
+}
+
+/// The copy bandwidth the passes are compared with: the faster of the buffer copy (copy engine,
+/// wall clock) and the compute copy (timestamps), GB/s.
+pub(crate) fn bandwidth_ceiling(ceilings: &Ceilings) -> f64 {
+    ceilings
+        .copy_gbps
+        .max(ceilings.kernel_copy_gbps.unwrap_or(0.0))
+}
+
+pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings) -> String {
+    let ceiling = bandwidth_ceiling(ceilings);
+    let mut out = String::from(
+        "config,n,cascades,fields,algorithm,cascades_per_frame,updated_cascades,packed_fields,textures,dispatches,\
+         pass1_us,pass1_p95_us,pass2_us,pass2_p95_us,assemble_us,assemble_p95_us,mips_us,mips_p95_us,\
+         step_us,step_p95_us,step_span_us,wall_ms,update_cpu_ms,pass1_gbps,pass2_gbps,assemble_gbps,mips_gbps,\
+         pass1_copy_ratio,pass2_copy_ratio,assemble_copy_ratio,mips_copy_ratio,minimum_mb,minimum_time_ratio,\
+         numerical_l2,field_loss,hs_gpu_m,hs_expected_m,hs_continuous_m,mss_gpu,mss_continuous,\
+         dispersion_error,dispersion_error_quantised,pareto_error,pareto\n",
+    );
+    for r in rows {
+        let c = &r.config;
+        let _ = write!(
+            out,
+            "{},{},{},{:?},{:?},{},{},{},{},{},",
+            r.config.name(),
+            c.n,
+            c.cascades,
+            c.fields,
+            c.algorithm,
+            c.cascades_per_frame,
+            r.stats.cascades,
+            r.stats.fields,
+            r.stats.textures,
+            r.stats.dispatches
+        );
+        for i in 0..4 {
+            let _ = write!(out, "{:.2},{:.2},", r.pass_median_us[i], r.pass_p95_us[i]);
+        }
+        let _ = write!(
+            out,
+            "{:.2},{:.2},{:.2},{:.3},{:.3},",
+            r.step_median_us, r.step_p95_us, r.span_us, r.wall_ms, r.update_ms
+        );
+        let gbps: Vec<f64> = (0..4)
+            .map(|i| r.bytes[i] / (r.pass_median_us[i] * 1e-6) / 1e9)
+            .collect();
+        for g in &gbps {
+            let _ = write!(out, "{g:.1},");
+        }
+        for g in &gbps {
+            let _ = write!(out, "{:.3},", g / ceiling);
+        }
+        let minimum_us = r.minimum_bytes / (ceiling * 1e9) * 1e6;
+        let _ = writeln!(
+            out,
+            "{:.3},{:.3},{:.3e},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.3e},{:.3e},{:.4e},{}",
+            r.minimum_bytes / 1e6,
+            r.step_median_us / minimum_us,
+            r.errors.numerical,
+            r.errors.field_loss,
+            r.errors.hs_gpu,
+            r.errors.hs_expected,
+            r.errors.hs_continuous,
+            r.errors.mss_gpu,
+            r.errors.mss_continuous,
+            r.dispersion.0,
+            r.dispersion.1,
+            r.pareto_error,
+            r.pareto
+        );
+    }
+    out
+}
+
+/// A log–log scatter of time against error; non-dominated configurations in red, joined.
+pub(crate) fn svg(rows: &[Row], timestamps: bool, title: &str) -> String {
+    let (width, height, margin) = (960.0, 640.0, 80.0);
+    let points: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (time_axis(r, timestamps).max(1e-3), r.pareto_error.max(1e-7)))
+        .collect();
+    let (mut tx0, mut tx1) = (f64::MAX, f64::MIN);
+    let (mut ey0, mut ey1) = (f64::MAX, f64::MIN);
+    for &(t, e) in &points {
+        tx0 = tx0.min(t.log10());
+        tx1 = tx1.max(t.log10());
+        ey0 = ey0.min(e.log10());
+        ey1 = ey1.max(e.log10());
+    }
+    let (tx0, tx1) = (tx0.floor(), tx1.ceil().max(tx0.floor() + 1.0));
+    let (ey0, ey1) = (ey0.floor(), ey1.ceil().max(ey0.floor() + 1.0));
+    let x = |t: f64| margin + (t.log10() - tx0) / (tx1 - tx0) * (width - 2.0 * margin);
+    let y = |e: f64| height - margin - (e.log10() - ey0) / (ey1 - ey0) * (height - 2.0 * margin);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" font-family=\"sans-serif\" font-size=\"11\">\n\
+         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n\
+         <text x=\"{}\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">{title}</text>\n",
+        width / 2.0
+    );
+    for decade in tx0 as i32..=tx1 as i32 {
+        let px = x(10f64.powi(decade));
+        let _ = writeln!(
+            s,
+            "<line x1=\"{px}\" y1=\"{margin}\" x2=\"{px}\" y2=\"{}\" stroke=\"#ddd\"/><text x=\"{px}\" y=\"{}\" text-anchor=\"middle\">10^{decade} µs</text>",
+            height - margin,
+            height - margin + 18.0
+        );
+    }
+    for decade in ey0 as i32..=ey1 as i32 {
+        let py = y(10f64.powi(decade));
+        let _ = writeln!(
+            s,
+            "<line x1=\"{margin}\" y1=\"{py}\" x2=\"{}\" y2=\"{py}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{py}\" text-anchor=\"end\">10^{decade}</text>",
+            width - margin,
+            margin - 6.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{} per step (log)</text>\n\
+         <text x=\"20\" y=\"{}\" transform=\"rotate(-90 20 {})\" text-anchor=\"middle\">error: max(H_s, mean-square slope, field-set loss), relative (log)</text>",
+        width / 2.0,
+        height - 30.0,
+        if timestamps { "GPU time" } else { "wall time" },
+        height / 2.0,
+        height / 2.0
+    );
+    let mut front: Vec<(f64, f64)> = rows
+        .iter()
+        .zip(&points)
+        .filter(|(r, _)| r.pareto)
+        .map(|(_, &p)| p)
+        .collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let path: Vec<String> = front
+        .iter()
+        .map(|&(t, e)| format!("{:.1},{:.1}", x(t), y(e)))
+        .collect();
+    let _ = writeln!(
+        s,
+        "<polyline points=\"{}\" fill=\"none\" stroke=\"#c00\" stroke-width=\"1.5\"/>",
+        path.join(" ")
+    );
+    for (row, &(t, e)) in rows.iter().zip(&points) {
+        let (colour, radius) = if row.pareto {
+            ("#c00", 4.5)
+        } else {
+            ("#357", 3.0)
+        };
+        let _ = writeln!(
+            s,
+            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"{radius}\" fill=\"{colour}\"><title>{}: {t:.1} µs, {e:.2e}</title></circle>",
+            x(t),
+            y(e),
+            row.config.name()
+        );
+        if row.pareto {
+            let _ = writeln!(
+                s,
+                "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#c00\">{}</text>",
+                x(t) + 6.0,
+                y(e) - 6.0,
+                row.config.name()
+            );
+        }
+    }
+    s.push_str("</svg>\n");
+    s
+}

@@ -1,0 +1,12 @@
+//! Test and benchmark support of `bevy_ocean` (not published): shared by the GPU integration
+//! tests (`tests/gpu`) and the GPU benchmark (`benches/gpu`), so neither includes the other.
+//!
+//! - [`harness`]: headless Bevy apps on a chosen Vulkan adapter, stepped frame by frame, with
+//!   render errors captured and textures read back;
+//! - [`ceilings`]: the device's copy bandwidth and the cost of an empty dispatch, and the
+//!   streaming load that keeps a GPU at game clocks while timing;
+//! - [`metrics`]: the simulation's output channels and their errors against the f64 reference.
+
+pub mod ceilings;
+pub mod harness;
+pub mod metrics;

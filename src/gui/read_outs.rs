@@ -1,0 +1,109 @@
+//! The panel's read-outs: what the ocean costs, and what sea it simulates.
+
+use bevy::{diagnostic::FrameTimeDiagnosticsPlugin, time::TimeUpdateStrategy};
+use bevy_egui::egui::{self, RichText, Ui};
+
+use super::{PanelInputs, widgets::section};
+use crate::{
+    quality::{ocean_gpu_time_ms, ocean_pass_times_ms},
+    sea::OceanSea,
+};
+
+/// Frame rate and the GPU time of every ocean pass.
+pub(super) fn performance(ui: &mut Ui, inputs: &PanelInputs) {
+    section(ui, "Performance", true, |ui| {
+        let store = &inputs.diagnostics;
+        let fps = store
+            .get(&FrameTimeDiagnosticsPlugin::FPS)
+            .and_then(bevy::diagnostic::Diagnostic::smoothed);
+        let frame = store
+            .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
+            .and_then(bevy::diagnostic::Diagnostic::smoothed);
+        let manual_time = inputs
+            .time_strategy
+            .as_ref()
+            .is_some_and(|s| !matches!(**s, TimeUpdateStrategy::Automatic));
+        ui.label(match (fps, frame) {
+            // A hand-stepped app (headless) advances time by a fixed step: no frame rate.
+            _ if manual_time => "frame rate: fixed time step (stepped by hand)".to_string(),
+            (Some(fps), Some(ms)) => format!("{fps:.0} FPS, {ms:.2} ms per frame"),
+            _ => "FPS: measuring…".into(),
+        });
+        let passes = ocean_pass_times_ms(store);
+        if passes.is_empty() {
+            ui.label(
+                RichText::new(
+                    "GPU time per pass: needs timestamp queries (not reported by this adapter)",
+                )
+                .weak(),
+            );
+        } else {
+            egui::Grid::new("ocean_gpu_times")
+                .num_columns(2)
+                .show(ui, |ui| {
+                    for (pass, ms) in &passes {
+                        ui.label(pass);
+                        ui.label(format!("{:.1} µs", ms * 1000.0));
+                        ui.end_row();
+                    }
+                    if let Some(total) = ocean_gpu_time_ms(store) {
+                        ui.label(RichText::new("simulation per frame, GPU").strong());
+                        ui.label(RichText::new(format!("{:.1} µs", total * 1000.0)).strong());
+                        ui.end_row();
+                    }
+                });
+        }
+    });
+}
+
+/// The sea state of the derived sea: wave heights, peak, Beaufort, the grid and the bands.
+pub(super) fn sea_state(ui: &mut Ui, sea: &OceanSea, precision: Option<String>) {
+    section(ui, "Sea state", true, |ui| {
+        egui::Grid::new("ocean_sea_state")
+            .num_columns(2)
+            .show(ui, |ui| {
+                let mut row = |label: &str, value: String| {
+                    ui.label(label);
+                    ui.label(value);
+                    ui.end_row();
+                };
+                row(
+                    "significant wave height",
+                    format!(
+                        "{:.2} m simulated, {:.2} m full spectrum",
+                        sea.significant_wave_height, sea.continuous_wave_height
+                    ),
+                );
+                row("peak period", format!("{:.1} s", sea.peak_period));
+                row("peak wavelength", format!("{:.1} m", sea.peak_wavelength));
+                row("Beaufort", format!("{}", sea.beaufort()));
+                row(
+                    "grid",
+                    format!("N = {}, {} cascade(s)", sea.fft_size(), sea.cascade_count()),
+                );
+                for (i, (band, longest)) in
+                    sea.bands.iter().zip(&sea.longest_wavelengths).enumerate()
+                {
+                    let longest = if longest.is_finite() {
+                        format!("{longest:.2} m")
+                    } else {
+                        "∞".into()
+                    };
+                    row(
+                        &format!("cascade {i}"),
+                        format!(
+                            "tile {:.1} m, waves {longest} – {:.2} m",
+                            band.tile_length,
+                            std::f64::consts::TAU / band.k_max
+                        ),
+                    );
+                }
+                if let Some(precision) = precision {
+                    row(
+                        "texture precision",
+                        format!("{precision} (chosen at start-up)"),
+                    );
+                }
+            });
+    });
+}

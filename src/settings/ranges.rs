@@ -1,0 +1,595 @@
+//! The table of ranges: every numeric setting's range, default, unit and slider scale, written
+//! once.
+//!
+//! Takes nothing; produces one [`OceanRange`] per numeric field of [`super::OceanSettings`],
+//! [`crate::material::OceanMaterial`], [`crate::surface::OceanSurface`] and
+//! [`crate::quality::OceanQualityController`]. The defaults of those types, their `validate`
+//! methods, the panel's widgets ([`crate::gui`]) and the README's settings table (checked by a
+//! test) all read these constants: a range typed a second time anywhere is a bug.
+
+/// How a slider shows a range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OceanScale {
+    /// Equal steps of the value.
+    Linear,
+    /// Equal steps of its logarithm (quantities that span decades); a range starting at 0 is
+    /// shown logarithmic from its smallest positive step.
+    Logarithmic,
+}
+
+/// One numeric setting: its path, range, default, unit and slider scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OceanRange {
+    /// Path of the field in its type, e.g. `wind_speed` or `foam.growth`.
+    pub field: &'static str,
+    /// Label of its widget.
+    pub label: &'static str,
+    /// Smallest valid value.
+    pub min: f32,
+    /// Largest valid value.
+    pub max: f32,
+    /// The default.
+    pub default: f32,
+    /// Unit, as written after a number (`m/s`, `°`, `1/s`); empty when dimensionless.
+    pub unit: &'static str,
+    /// How the panel's slider shows it.
+    pub scale: OceanScale,
+}
+
+impl OceanRange {
+    const fn linear(
+        field: &'static str,
+        label: &'static str,
+        (min, max): (f32, f32),
+        default: f32,
+        unit: &'static str,
+    ) -> Self {
+        Self {
+            field,
+            label,
+            min,
+            max,
+            default,
+            unit,
+            scale: OceanScale::Linear,
+        }
+    }
+
+    const fn log(
+        field: &'static str,
+        label: &'static str,
+        (min, max): (f32, f32),
+        default: f32,
+        unit: &'static str,
+    ) -> Self {
+        Self {
+            scale: OceanScale::Logarithmic,
+            ..Self::linear(field, label, (min, max), default, unit)
+        }
+    }
+
+    /// Whether `value` lies in the range (NaN does not).
+    pub fn contains(&self, value: f32) -> bool {
+        (self.min..=self.max).contains(&value)
+    }
+
+    /// `value` clamped into the range; NaN gives the default.
+    pub fn clamp(&self, value: f32) -> f32 {
+        if value.is_nan() {
+            self.default
+        } else {
+            value.clamp(self.min, self.max)
+        }
+    }
+
+    /// The range as the README's settings table writes it, e.g. `0–60` or `10–10⁷`.
+    pub fn readme_range(&self) -> String {
+        format!("{}–{}", readme_number(self.min), readme_number(self.max))
+    }
+
+    /// The default as the README's settings table writes it.
+    pub fn readme_default(&self) -> String {
+        readme_number(self.default)
+    }
+}
+
+/// A number as the README writes it: powers of ten from 10⁴ up as `10ⁿ`, other values as the
+/// shortest decimal that reads back as the same `f32`, with a thin space between thousands.
+pub fn readme_number(value: f32) -> String {
+    const SUPERSCRIPTS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let magnitude = value.abs();
+    if magnitude >= 1e4 {
+        let exponent = magnitude.log10().round();
+        if (10f32.powf(exponent) - magnitude).abs() <= magnitude * 1e-6 {
+            let digits: String = (exponent as u32)
+                .to_string()
+                .chars()
+                .map(|d| SUPERSCRIPTS[d.to_digit(10).unwrap_or(0) as usize])
+                .collect();
+            let sign = if value < 0.0 { "−" } else { "" };
+            return format!("{sign}10{digits}");
+        }
+    }
+    let text = format!("{value}");
+    let (sign, digits) = match text.strip_prefix('-') {
+        Some(rest) => ("−", rest),
+        None => ("", text.as_str()),
+    };
+    let (whole, fraction) = digits.split_once('.').unwrap_or((digits, ""));
+    let mut grouped = String::new();
+    for (i, c) in whole.chars().enumerate() {
+        if i > 0 && (whole.len() - i).is_multiple_of(3) && whole.len() > 4 {
+            grouped.push(' ');
+        }
+        grouped.push(c);
+    }
+    if fraction.is_empty() {
+        format!("{sign}{grouped}")
+    } else {
+        format!("{sign}{grouped}.{fraction}")
+    }
+}
+
+// OceanSettings.
+
+/// `gravity`.
+pub const GRAVITY: OceanRange =
+    OceanRange::linear("gravity", "gravity g", (0.1, 100.0), 9.81, "m/s²");
+/// `depth` when `Finite` (its default is the depth a switch to finite water starts from).
+pub const DEPTH: OceanRange = OceanRange::log("depth", "depth", (0.1, 10_000.0), 100.0, "m");
+/// `wind_speed`.
+pub const WIND_SPEED: OceanRange =
+    OceanRange::linear("wind_speed", "wind speed U₁₀", (0.0, 60.0), 10.0, "m/s");
+/// `wind_direction` (wrapped into the range, not clamped).
+pub const WIND_DIRECTION: OceanRange = OceanRange::linear(
+    "wind_direction",
+    "wind direction",
+    (-180.0, 180.0),
+    0.0,
+    "°",
+);
+/// `fetch`.
+pub const FETCH: OceanRange = OceanRange::log("fetch", "fetch", (10.0, 1.0e7), 100_000.0, "m");
+/// `peak_enhancement`.
+pub const PEAK_ENHANCEMENT: OceanRange = OceanRange::linear(
+    "peak_enhancement",
+    "peak enhancement γ",
+    (1.0, 10.0),
+    3.3,
+    "",
+);
+/// `swell`.
+pub const SWELL: OceanRange = OceanRange::linear("swell", "swell ξ", (0.0, 1.0), 0.0, "");
+/// `spread_blend`.
+pub const SPREAD_BLEND: OceanRange =
+    OceanRange::linear("spread_blend", "spread blend", (0.0, 1.0), 1.0, "");
+/// `short_wave_fade`.
+pub const SHORT_WAVE_FADE: OceanRange = OceanRange::linear(
+    "short_wave_fade",
+    "short-wave fade l",
+    (0.0, 10.0),
+    0.01,
+    "m",
+);
+/// `choppiness`.
+pub const CHOPPINESS: OceanRange =
+    OceanRange::linear("choppiness", "choppiness λ", (0.0, 3.0), 1.0, "");
+/// `time_scale`.
+pub const TIME_SCALE: OceanRange =
+    OceanRange::linear("time_scale", "time scale", (-10.0, 10.0), 1.0, "×");
+/// `loop_period`.
+pub const LOOP_PERIOD: OceanRange =
+    OceanRange::log("loop_period", "loop period T", (60.0, 1.0e6), 1000.0, "s");
+/// `samples_per_wavelength`.
+pub const SAMPLES_PER_WAVELENGTH: OceanRange = OceanRange::linear(
+    "samples_per_wavelength",
+    "per shortest wave",
+    (2.0, 16.0),
+    4.0,
+    "texels",
+);
+/// `cascades[i].tile_length` (the default is that of `OceanCascade::default`).
+pub const TILE_LENGTH: OceanRange =
+    OceanRange::log("tile_length", "tile", (1.0, 100_000.0), 250.0, "m");
+/// `foam.threshold`.
+pub const FOAM_THRESHOLD: OceanRange =
+    OceanRange::linear("foam.threshold", "Jacobian threshold", (-1.0, 2.0), 0.5, "");
+/// `foam.growth`.
+pub const FOAM_GROWTH: OceanRange =
+    OceanRange::log("foam.growth", "growth", (0.0, 1000.0), 8.0, "1/s");
+/// `foam.decay`.
+pub const FOAM_DECAY: OceanRange =
+    OceanRange::log("foam.decay", "decay ζ", (0.0, 100.0), 0.6, "1/s");
+
+/// Every range of `OceanSettings`, in the order of the README's table.
+pub const SETTINGS: [OceanRange; 17] = [
+    GRAVITY,
+    DEPTH,
+    WIND_SPEED,
+    WIND_DIRECTION,
+    FETCH,
+    PEAK_ENHANCEMENT,
+    SWELL,
+    SPREAD_BLEND,
+    SHORT_WAVE_FADE,
+    CHOPPINESS,
+    TIME_SCALE,
+    LOOP_PERIOD,
+    SAMPLES_PER_WAVELENGTH,
+    TILE_LENGTH,
+    FOAM_THRESHOLD,
+    FOAM_GROWTH,
+    FOAM_DECAY,
+];
+
+// OceanMaterial.
+
+/// `water_ior`.
+pub const WATER_IOR: OceanRange = OceanRange::linear(
+    "water_ior",
+    "water IOR",
+    (1.0, 3.0),
+    crate::material::brdf::WATER_IOR,
+    "",
+);
+/// `air_ior`.
+pub const AIR_IOR: OceanRange = OceanRange::linear(
+    "air_ior",
+    "air IOR",
+    (1.0, 3.0),
+    crate::material::brdf::AIR_IOR,
+    "",
+);
+/// `roughness` (its minimum is the BRDF's [`crate::material::brdf::MIN_ROUGHNESS`]).
+pub const ROUGHNESS: OceanRange = OceanRange::linear(
+    "roughness",
+    "roughness",
+    (crate::material::brdf::MIN_ROUGHNESS, 1.0),
+    0.04,
+    "",
+);
+/// `roughness_filter`.
+pub const ROUGHNESS_FILTER: OceanRange =
+    OceanRange::linear("roughness_filter", "roughness filter", (0.0, 4.0), 1.0, "×");
+/// `shininess`.
+pub const SHININESS: OceanRange =
+    OceanRange::log("shininess", "shininess", (1.0, 100_000.0), 1000.0, "");
+/// `crest_scatter`.
+pub const CREST_SCATTER: OceanRange =
+    OceanRange::linear("crest_scatter", "k₁ crest", (0.0, 100.0), 0.6, "1/m");
+/// `view_scatter`.
+pub const VIEW_SCATTER: OceanRange =
+    OceanRange::linear("view_scatter", "k₂ view", (0.0, 100.0), 0.05, "");
+/// `lambert_scatter`.
+pub const LAMBERT_SCATTER: OceanRange =
+    OceanRange::linear("lambert_scatter", "k₃ Lambert", (0.0, 100.0), 0.02, "");
+/// `bubble_scatter`.
+pub const BUBBLE_SCATTER: OceanRange =
+    OceanRange::linear("bubble_scatter", "k₄ bubbles", (0.0, 100.0), 0.4, "");
+/// `bubble_density`.
+pub const BUBBLE_DENSITY: OceanRange =
+    OceanRange::linear("bubble_density", "bubble density", (0.0, 1.0), 0.1, "");
+/// `ambient_scatter`.
+pub const AMBIENT_SCATTER: OceanRange =
+    OceanRange::linear("ambient_scatter", "sky ambient", (0.0, 10.0), 0.3, "");
+/// `foam_roughness`.
+pub const FOAM_ROUGHNESS: OceanRange = OceanRange::linear(
+    "foam_roughness",
+    "foam roughness",
+    (crate::material::brdf::MIN_ROUGHNESS, 1.0),
+    0.7,
+    "",
+);
+/// `foam_strength`.
+pub const FOAM_STRENGTH: OceanRange =
+    OceanRange::linear("foam_strength", "foam strength", (0.0, 10.0), 1.0, "×");
+/// `environment_intensity`.
+pub const ENVIRONMENT_INTENSITY: OceanRange = OceanRange::linear(
+    "environment_intensity",
+    "environment",
+    (0.0, 100.0),
+    1.0,
+    "×",
+);
+/// `planet_radius` when not 0 (0 draws a flat sea).
+pub const PLANET_RADIUS: OceanRange = OceanRange::log(
+    "planet_radius",
+    "curved planet",
+    (1.0e6, 1.0e8),
+    6_360_000.0,
+    "m",
+);
+/// `displacement_lod_bias`.
+pub const DISPLACEMENT_LOD_BIAS: OceanRange = OceanRange::linear(
+    "displacement_lod_bias",
+    "displacement mip bias",
+    (-4.0, 4.0),
+    0.0,
+    "",
+);
+/// Colour channels of the scatter, bubble and foam colours (linear RGB).
+pub const ALBEDO_CHANNEL: OceanRange =
+    OceanRange::linear("colour channel", "colour channel", (0.0, 1.0), 0.0, "");
+/// Colour channels of the fallback sky radiance.
+pub const RADIANCE_CHANNEL: OceanRange = OceanRange::linear(
+    "radiance channel",
+    "radiance channel",
+    (0.0, 1.0e9),
+    0.0,
+    "",
+);
+
+// OceanSurface.
+
+/// `base_spacing`.
+pub const BASE_SPACING: OceanRange =
+    OceanRange::log("base_spacing", "finest cell", (0.01, 100.0), 0.25, "m");
+
+// OceanQualityController.
+
+/// `budget_ms`.
+pub const BUDGET_MS: OceanRange = OceanRange::log("budget_ms", "budget", (0.01, 100.0), 0.5, "ms");
+/// `patience`.
+pub const PATIENCE: OceanRange = OceanRange::linear("patience", "patience", (0.1, 60.0), 1.0, "s");
+/// `headroom`.
+pub const HEADROOM: OceanRange = OceanRange::linear("headroom", "headroom", (0.1, 0.95), 0.6, "");
+/// `settle`.
+pub const SETTLE: OceanRange = OceanRange::linear("settle", "settle", (0.0, 60.0), 2.0, "s");
+
+// OceanEguiState.
+
+/// `sky_brightness` of the panel: the luminance of a loaded sky image's value 1.
+pub const SKY_BRIGHTNESS: OceanRange = OceanRange::log(
+    "sky_brightness",
+    "brightness",
+    (1.0, 1.0e6),
+    1000.0,
+    "cd/m²",
+);
+
+// OceanDebugTexture.
+
+/// `scale` of the debug texture's colour map.
+pub const DEBUG_SCALE: OceanRange = OceanRange::log("scale", "scale", (1.0e-6, 1.0e6), 1.0, "");
+/// `offset` of the debug texture's colour map.
+pub const DEBUG_OFFSET: OceanRange =
+    OceanRange::linear("offset", "offset", (-1.0e6, 1.0e6), 0.0, "");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_as_in_the_readme() {
+        assert_eq!(readme_number(0.0), "0");
+        assert_eq!(readme_number(9.81), "9.81");
+        assert_eq!(readme_number(-180.0), "−180");
+        assert_eq!(readme_number(1000.0), "1000");
+        assert_eq!(readme_number(10_000.0), "10⁴");
+        assert_eq!(readme_number(100_000.0), "10⁵");
+        assert_eq!(readme_number(1.0e7), "10⁷");
+        assert_eq!(readme_number(6_360_000.0), "6 360 000");
+        assert_eq!(readme_number(0.01), "0.01");
+        assert_eq!(WIND_SPEED.readme_range(), "0–60");
+        assert_eq!(FETCH.readme_range(), "10–10⁷");
+    }
+
+    #[test]
+    fn every_default_lies_in_its_range() {
+        for range in SETTINGS.iter().chain(&[
+            WATER_IOR,
+            AIR_IOR,
+            ROUGHNESS,
+            ROUGHNESS_FILTER,
+            SHININESS,
+            CREST_SCATTER,
+            VIEW_SCATTER,
+            LAMBERT_SCATTER,
+            BUBBLE_SCATTER,
+            BUBBLE_DENSITY,
+            AMBIENT_SCATTER,
+            FOAM_ROUGHNESS,
+            FOAM_STRENGTH,
+            ENVIRONMENT_INTENSITY,
+            PLANET_RADIUS,
+            DISPLACEMENT_LOD_BIAS,
+            BASE_SPACING,
+            BUDGET_MS,
+            PATIENCE,
+            HEADROOM,
+            SETTLE,
+            SKY_BRIGHTNESS,
+            DEBUG_SCALE,
+            DEBUG_OFFSET,
+        ]) {
+            assert!(range.min < range.max, "{range:?}");
+            assert!(range.contains(range.default), "{range:?}");
+            assert_eq!(range.clamp(f32::NAN), range.default);
+        }
+    }
+}
+
+#[cfg(test)]
+mod documentation {
+    //! The README's settings table and the doc comments of every field say what the table of
+    //! ranges says.
+
+    use super::*;
+
+    /// A number as the README or a doc comment writes it: `−180`, `10 000`, `10⁷`, `0.01`.
+    fn parse_number(text: &str) -> Option<f32> {
+        const SUPERSCRIPTS: &str = "⁰¹²³⁴⁵⁶⁷⁸⁹";
+        let text: String = text
+            .trim()
+            .trim_end_matches(['.', ',', ')'])
+            .replace(['\u{2009}', ' ', '_'], "")
+            .replace('−', "-");
+        if let Some(power) = text.strip_prefix("10").filter(|p| !p.is_empty())
+            && power.chars().all(|c| SUPERSCRIPTS.contains(c))
+        {
+            let exponent: String = power
+                .chars()
+                .map(|c| {
+                    let digit = SUPERSCRIPTS.chars().position(|s| s == c).unwrap_or(0);
+                    char::from(b'0' + digit as u8)
+                })
+                .collect();
+            return Some(10f32.powi(exponent.parse().ok()?));
+        }
+        text.parse().ok()
+    }
+
+    fn close(a: f32, b: f32) -> bool {
+        (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1e-6)
+    }
+
+    /// The README key of a range's row.
+    fn readme_key(range: &OceanRange) -> &'static str {
+        if *range == TILE_LENGTH {
+            "cascades[i].tile_length"
+        } else {
+            range.field
+        }
+    }
+
+    #[test]
+    fn the_readme_settings_table_follows_the_ranges() {
+        let readme = include_str!("../../README.md");
+        for range in &SETTINGS {
+            let key = format!("| `{}` |", readme_key(range));
+            let row = readme
+                .lines()
+                .find(|line| line.starts_with(&key))
+                .unwrap_or_else(|| panic!("README has no settings row {key}"));
+            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+            let (unit, values, default) = (cells[2], cells[3], cells[4]);
+            let expected_unit = if range.unit.is_empty() {
+                "–"
+            } else {
+                range.unit
+            };
+            assert_eq!(unit, expected_unit, "{key} unit");
+            assert!(
+                values.contains(&range.readme_range()),
+                "{key}: range {values:?}, the table says {}",
+                range.readme_range()
+            );
+            if *range == DEPTH {
+                assert_eq!(default, "`Deep`");
+            } else {
+                assert_eq!(default, range.readme_default(), "{key} default");
+            }
+        }
+    }
+
+    /// The doc comment of `pub <field>:` in `source`.
+    fn field_doc(source: &str, field: &str) -> String {
+        let lines: Vec<&str> = source.lines().collect();
+        let at = lines
+            .iter()
+            .position(|l| l.trim_start().starts_with(&format!("pub {field}:")))
+            .unwrap_or_else(|| panic!("no field {field}"));
+        let mut doc = Vec::new();
+        for line in lines[..at].iter().rev() {
+            match line.trim_start().strip_prefix("///") {
+                Some(text) => doc.push(text.trim()),
+                None => break,
+            }
+        }
+        doc.reverse();
+        doc.join(" ")
+    }
+
+    /// Checks "in [min, max]" and "Default d" in a field's doc comment.
+    fn check_doc(source: &str, field: &str, range: &OceanRange, check_default: bool) {
+        let doc = field_doc(source, field);
+        let bracket = doc
+            .find("in [")
+            .map(|i| &doc[i + 4..])
+            .and_then(|rest| rest.split_once(']'))
+            .map_or_else(
+                || panic!("{field}: no \"in [min, max]\" in {doc:?}"),
+                |(inside, _)| inside,
+            );
+        let (min, max) = bracket
+            .split_once(", ")
+            .and_then(|(a, b)| Some((parse_number(a)?, parse_number(b)?)))
+            .unwrap_or_else(|| panic!("{field}: cannot read [{bracket}]"));
+        assert!(
+            close(min, range.min) && close(max, range.max),
+            "{field}: the doc says [{min}, {max}], the table [{}, {}]",
+            range.min,
+            range.max
+        );
+        if check_default {
+            let default = doc
+                .split("Default ")
+                .nth(1)
+                .map(|rest| {
+                    let end = rest
+                        .find(|c: char| !(c.is_ascii_digit() || " .,−-⁰¹²³⁴⁵⁶⁷⁸⁹".contains(c)))
+                        .unwrap_or(rest.len());
+                    &rest[..end]
+                })
+                .and_then(parse_number)
+                .unwrap_or_else(|| panic!("{field}: no \"Default <number>\" in {doc:?}"));
+            assert!(
+                close(default, range.default),
+                "{field}: the doc says default {default}, the table {}",
+                range.default
+            );
+        }
+    }
+
+    #[test]
+    fn doc_comments_follow_the_ranges() {
+        let settings = include_str!("mod.rs");
+        for range in SETTINGS
+            .iter()
+            .filter(|r| ![DEPTH, WIND_DIRECTION].contains(r))
+        {
+            let field = range.field.rsplit('.').next().unwrap_or(range.field);
+            check_doc(settings, field, range, true);
+        }
+        let material = include_str!("../material/mod.rs");
+        for range in [
+            WATER_IOR,
+            AIR_IOR,
+            ROUGHNESS,
+            ROUGHNESS_FILTER,
+            SHININESS,
+            CREST_SCATTER,
+            VIEW_SCATTER,
+            LAMBERT_SCATTER,
+            BUBBLE_SCATTER,
+            BUBBLE_DENSITY,
+            AMBIENT_SCATTER,
+            FOAM_ROUGHNESS,
+            FOAM_STRENGTH,
+            ENVIRONMENT_INTENSITY,
+            PLANET_RADIUS,
+            DISPLACEMENT_LOD_BIAS,
+        ] {
+            check_doc(material, range.field, &range, true);
+        }
+        check_doc(
+            include_str!("../surface/mod.rs"),
+            "base_spacing",
+            &BASE_SPACING,
+            true,
+        );
+        let quality = include_str!("../quality.rs");
+        for range in [BUDGET_MS, PATIENCE, HEADROOM, SETTLE] {
+            check_doc(quality, range.field, &range, true);
+        }
+    }
+
+    #[test]
+    fn numbers_parse_as_written() {
+        assert_eq!(parse_number("10⁷"), Some(1e7));
+        assert_eq!(parse_number("10 000 000"), Some(1e7));
+        assert_eq!(parse_number("−180"), Some(-180.0));
+        assert_eq!(parse_number("0.6."), Some(0.6));
+        assert_eq!(parse_number("10"), Some(10.0));
+    }
+}

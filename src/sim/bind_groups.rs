@@ -1,0 +1,299 @@
+//! The simulation's bind groups, built from the binding map: each pass binds the resources its
+//! [`OceanPass::bindings`] lists, at their [`OceanBinding`] indices. Rebuilt only when a buffer
+//! or texture they bind is replaced.
+
+use bevy::{
+    prelude::*,
+    render::{
+        render_asset::RenderAssets,
+        render_resource::{
+            BindGroup, BindGroupEntry, BindingResource, BufferId, Extent3d, PipelineCache,
+            TextureDescriptor, TextureDimension, TextureId, TextureUsages, TextureView,
+            TextureViewDescriptor, TextureViewDimension, UniformBuffer,
+        },
+        renderer::{RenderDevice, RenderQueue},
+        texture::GpuImage,
+    },
+};
+
+use super::{
+    bindings::OceanBinding,
+    buffers::OceanBuffers,
+    extract::ExtractedOcean,
+    gpu_types::{GpuMipGroup, MIP_LEVELS_PER_DISPATCH},
+    pass::OceanPass,
+    pipelines::OceanPipelines,
+};
+use crate::settings::OceanFftAlgorithm;
+
+/// The bind groups of one group of mip levels: one per texture (displacement, derivatives,
+/// foam).
+pub struct OceanMipGroup {
+    /// Per texture: its level below the group as the source, the group's levels as targets.
+    pub textures: [BindGroup; 3],
+    /// Texels per side of the group's first level.
+    pub size: u32,
+}
+
+/// Bind groups of the simulation passes.
+#[derive(Resource)]
+pub struct OceanBindGroups {
+    /// Initial spectrum.
+    pub initial_spectrum: BindGroup,
+    /// Both FFT passes.
+    pub fft: BindGroup,
+    /// Assembly.
+    pub assemble: BindGroup,
+    /// The mip levels ≥ 1 in groups of [`MIP_LEVELS_PER_DISPATCH`], in order.
+    pub mips: Vec<OceanMipGroup>,
+    /// Baseline FFT: `[to_scratch, to_fields]`, (source `fields`, target scratch) and (source
+    /// scratch, target `fields`).
+    pub radix2: Option<[BindGroup; 2]>,
+    key: BindGroupKey,
+}
+
+impl OceanBindGroups {
+    /// Whether every bind group `algorithm` needs exists.
+    pub fn is_complete(&self, algorithm: OceanFftAlgorithm) -> bool {
+        algorithm != OceanFftAlgorithm::Radix2Baseline || self.radix2.is_some()
+    }
+}
+
+/// What the bind groups bind: they are rebuilt only when one of these changes.
+#[derive(Clone, Debug, PartialEq)]
+struct BindGroupKey {
+    buffers: [BufferId; 7],
+    textures: [TextureId; 3],
+    radix2: Option<[BufferId; 3]>,
+}
+
+/// Creates the bind groups when a buffer or texture they bind was replaced.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a prepare system takes what it binds"
+)]
+pub fn prepare_ocean_bind_groups(
+    mut commands: Commands,
+    ocean: Option<Res<ExtractedOcean>>,
+    buffers: Option<Res<OceanBuffers>>,
+    existing: Option<Res<OceanBindGroups>>,
+    pipelines: Res<OceanPipelines>,
+    cache: Res<PipelineCache>,
+    gpu_images: Res<RenderAssets<GpuImage>>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+) {
+    let (Some(ocean), Some(buffers)) = (ocean, buffers) else {
+        commands.remove_resource::<OceanBindGroups>();
+        return;
+    };
+    let images = &ocean.images;
+    let (Some(displacement), Some(derivatives), Some(foam)) = (
+        gpu_images.get(&images.displacement),
+        gpu_images.get(&images.derivatives),
+        gpu_images.get(&images.foam),
+    ) else {
+        commands.remove_resource::<OceanBindGroups>();
+        return;
+    };
+    let (Some(params_buffer), Some(frame_buffer)) =
+        (buffers.spectrum_params.buffer(), buffers.frame.buffer())
+    else {
+        commands.remove_resource::<OceanBindGroups>();
+        return;
+    };
+    let textures = [displacement, derivatives, foam];
+    if buffers.sea_revision != Some(ocean.sea.revision)
+        || textures.iter().any(|t| {
+            t.texture_descriptor.size.width != buffers.fft_size
+                || t.texture_descriptor.size.depth_or_array_layers != buffers.cascades
+        })
+    {
+        // Buffers or images of another size are still in flight: no stale bind group may
+        // survive until the new ones exist.
+        commands.remove_resource::<OceanBindGroups>();
+        return;
+    }
+
+    let key = BindGroupKey {
+        buffers: [
+            params_buffer.id(),
+            frame_buffer.id(),
+            buffers.h0.id(),
+            buffers.frequency_index.id(),
+            buffers.twiddles.id(),
+            buffers.fields.id(),
+            buffers.foam_state.id(),
+        ],
+        textures: textures.map(|t| t.texture.id()),
+        radix2: buffers
+            .radix2
+            .as_ref()
+            .and_then(|r| Some([r.scratch.id(), r.butterflies.id(), r.stages.buffer()?.id()])),
+    };
+    if !existing.is_some_and(|groups| groups.key == key) {
+        commands.insert_resource(create_bind_groups(
+            &device, &queue, &cache, &pipelines, &buffers, textures, key,
+        ));
+    }
+}
+
+/// A view of one mip level of a simulation texture, every layer.
+fn mip_view(image: &GpuImage, mip: u32) -> TextureView {
+    image.texture.create_view(&TextureViewDescriptor {
+        label: Some("ocean_mip_view"),
+        dimension: Some(TextureViewDimension::D2Array),
+        base_mip_level: mip,
+        mip_level_count: Some(1),
+        ..default()
+    })
+}
+
+/// The bind group of `pass`, each of its bindings resolved by `resource`.
+fn bind<'a>(
+    device: &RenderDevice,
+    cache: &PipelineCache,
+    pipelines: &OceanPipelines,
+    pass: OceanPass,
+    resource: impl Fn(OceanBinding) -> BindingResource<'a>,
+) -> BindGroup {
+    let entries: Vec<BindGroupEntry> = pass
+        .bindings()
+        .iter()
+        .map(|&binding| BindGroupEntry {
+            binding: binding.index(),
+            resource: resource(binding),
+        })
+        .collect();
+    device.create_bind_group(
+        pass.label(),
+        &cache.get_bind_group_layout(pipelines.layout(pass)),
+        &entries,
+    )
+}
+
+fn create_bind_groups(
+    device: &RenderDevice,
+    queue: &RenderQueue,
+    cache: &PipelineCache,
+    pipelines: &OceanPipelines,
+    buffers: &OceanBuffers,
+    textures: [&GpuImage; 3],
+    key: BindGroupKey,
+) -> OceanBindGroups {
+    let mip0 = textures.map(|t| mip_view(t, 0));
+    // The resources every step binds at the same index.
+    let common = |binding: OceanBinding| -> Option<BindingResource> {
+        Some(match binding {
+            OceanBinding::Params => buffers.spectrum_params.binding()?,
+            OceanBinding::Frame => buffers.frame.binding()?,
+            OceanBinding::H0 => buffers.h0.as_entire_binding(),
+            OceanBinding::FrequencyIndex => buffers.frequency_index.as_entire_binding(),
+            OceanBinding::Twiddles => buffers.twiddles.as_entire_binding(),
+            OceanBinding::Fields => buffers.fields.as_entire_binding(),
+            OceanBinding::FoamState => buffers.foam_state.as_entire_binding(),
+            OceanBinding::Displacement => BindingResource::TextureView(&mip0[0]),
+            OceanBinding::Derivatives => BindingResource::TextureView(&mip0[1]),
+            OceanBinding::Foam => BindingResource::TextureView(&mip0[2]),
+            _ => return None,
+        })
+    };
+    let resolved = |binding| common(binding).expect("bound by every step");
+    let pass_group = |pass| bind(device, cache, pipelines, pass, resolved);
+    let initial_spectrum = pass_group(OceanPass::InitialSpectrum);
+    let fft = pass_group(OceanPass::FftRows);
+    let assemble = pass_group(OceanPass::Assemble);
+
+    let levels = textures[0].texture_descriptor.mip_level_count;
+    // Bound where a group at the end of the chain has fewer than three levels; never written.
+    let unused = device
+        .create_texture(&TextureDescriptor {
+            label: Some("ocean_mips_unused_level"),
+            size: Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: buffers.cascades,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: TextureDimension::D2,
+            format: textures[0].texture_descriptor.format,
+            usage: TextureUsages::STORAGE_BINDING,
+            view_formats: &[],
+        })
+        .create_view(&TextureViewDescriptor {
+            label: Some("ocean_mips_unused_level"),
+            dimension: Some(TextureViewDimension::D2Array),
+            ..default()
+        });
+    let mut mips = Vec::new();
+    let mut first = 1;
+    while first < levels {
+        let count = (levels - first).min(MIP_LEVELS_PER_DISPATCH);
+        let size = (buffers.fft_size >> first).max(1);
+        let mut group_uniform = UniformBuffer::from(GpuMipGroup {
+            levels: count,
+            size,
+        });
+        group_uniform.set_label(Some("ocean_mip_group"));
+        group_uniform.write_buffer(device, queue);
+        let group_binding = group_uniform.binding().expect("just written");
+        let group = |texture: &GpuImage| {
+            let source = mip_view(texture, first - 1);
+            let targets: Vec<Option<TextureView>> = (0..MIP_LEVELS_PER_DISPATCH)
+                .map(|i| (i < count).then(|| mip_view(texture, first + i)))
+                .collect();
+            let target = |i: usize| targets[i].as_ref().unwrap_or(&unused);
+            bind(
+                device,
+                cache,
+                pipelines,
+                OceanPass::Mips,
+                |binding| match binding {
+                    OceanBinding::MipSource => BindingResource::TextureView(&source),
+                    OceanBinding::MipLevelA => BindingResource::TextureView(target(0)),
+                    OceanBinding::MipLevelB => BindingResource::TextureView(target(1)),
+                    OceanBinding::MipLevelC => BindingResource::TextureView(target(2)),
+                    OceanBinding::MipGroup => group_binding.clone(),
+                    other => resolved(other),
+                },
+            )
+        };
+        mips.push(OceanMipGroup {
+            textures: textures.map(group),
+            size,
+        });
+        first += count;
+    }
+    let radix2 = buffers.radix2.as_ref().and_then(|radix2| {
+        let stages = radix2.stages.binding()?;
+        let group = |source: &'_ bevy::render::render_resource::Buffer,
+                     target: &'_ bevy::render::render_resource::Buffer| {
+            bind(
+                device,
+                cache,
+                pipelines,
+                OceanPass::Radix2Butterfly,
+                |binding| match binding {
+                    OceanBinding::Radix2Butterflies => radix2.butterflies.as_entire_binding(),
+                    OceanBinding::Radix2Source => source.as_entire_binding(),
+                    OceanBinding::Radix2Target => target.as_entire_binding(),
+                    OceanBinding::Radix2Stage => stages.clone(),
+                    other => resolved(other),
+                },
+            )
+        };
+        Some([
+            group(&buffers.fields, &radix2.scratch),
+            group(&radix2.scratch, &buffers.fields),
+        ])
+    });
+    OceanBindGroups {
+        initial_spectrum,
+        fft,
+        assemble,
+        mips,
+        radix2,
+        key,
+    }
+}

@@ -1,0 +1,185 @@
+//! The binding map: one binding index per resource of the simulation, the same in every pass.
+//!
+//! [`OceanBinding`] gives each buffer and texture the passes bind a fixed index in bind group 0;
+//! the indices reach WGSL as shader defs (`BINDING_<NAME>`, [`OceanBinding::shader_defs`]) and
+//! `bindings.wgsl` declares every resource once at its index. A pass's layout lists the subset
+//! it uses ([`super::pipelines`]); its shader imports the same declarations, so binding 1 is the
+//! frame uniform in every pass that has one.
+
+use bevy::{
+    render::render_resource::{
+        BindGroupLayoutDescriptor, BindGroupLayoutEntry, BindGroupLayoutEntryBuilder, ShaderStages,
+        StorageTextureAccess, TextureFormat, TextureSampleType,
+        binding_types::{
+            storage_buffer_read_only_sized, storage_buffer_sized, texture_2d_array,
+            texture_storage_2d_array, uniform_buffer,
+        },
+    },
+    shader::ShaderDefVal,
+};
+
+use super::gpu_types::{GpuMipGroup, GpuOceanFrame, GpuOceanSpectrumParams, GpuRadixStage};
+
+/// A resource the simulation binds, by its index in bind group 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
+pub enum OceanBinding {
+    /// `OceanSpectrumParams` uniform.
+    Params = 0,
+    /// `OceanFrame` uniform.
+    Frame = 1,
+    /// h₀(k⃗), conj(h₀(−k⃗)) per bin.
+    H0 = 2,
+    /// Frequency index per squared radius.
+    FrequencyIndex = 3,
+    /// FFT twiddles.
+    Twiddles = 4,
+    /// The packed complex fields.
+    Fields = 5,
+    /// Foam coverage per texel.
+    FoamState = 6,
+    /// Mip 0 of the displacement texture (storage).
+    Displacement = 7,
+    /// Mip 0 of the derivatives texture (storage).
+    Derivatives = 8,
+    /// Mip 0 of the foam texture (storage).
+    Foam = 9,
+    /// The level a mip dispatch reads (sampled).
+    MipSource = 10,
+    /// The first level a mip dispatch writes.
+    MipLevelA = 11,
+    /// The second.
+    MipLevelB = 12,
+    /// The third.
+    MipLevelC = 13,
+    /// `MipGroup` uniform.
+    MipGroup = 14,
+    /// The baseline FFT's butterfly table.
+    Radix2Butterflies = 15,
+    /// The buffer a baseline FFT stage reads.
+    Radix2Source = 16,
+    /// The buffer a baseline FFT stage writes.
+    Radix2Target = 17,
+    /// `RadixStage` uniform (dynamic offset).
+    Radix2Stage = 18,
+}
+
+impl OceanBinding {
+    /// Every binding, in index order.
+    pub const ALL: [Self; 19] = [
+        Self::Params,
+        Self::Frame,
+        Self::H0,
+        Self::FrequencyIndex,
+        Self::Twiddles,
+        Self::Fields,
+        Self::FoamState,
+        Self::Displacement,
+        Self::Derivatives,
+        Self::Foam,
+        Self::MipSource,
+        Self::MipLevelA,
+        Self::MipLevelB,
+        Self::MipLevelC,
+        Self::MipGroup,
+        Self::Radix2Butterflies,
+        Self::Radix2Source,
+        Self::Radix2Target,
+        Self::Radix2Stage,
+    ];
+
+    /// Its index in bind group 0.
+    pub const fn index(self) -> u32 {
+        self as u32
+    }
+
+    /// Name of its shader def.
+    pub const fn def_name(self) -> &'static str {
+        match self {
+            Self::Params => "BINDING_PARAMS",
+            Self::Frame => "BINDING_FRAME",
+            Self::H0 => "BINDING_H0",
+            Self::FrequencyIndex => "BINDING_FREQUENCY_INDEX",
+            Self::Twiddles => "BINDING_TWIDDLES",
+            Self::Fields => "BINDING_FIELDS",
+            Self::FoamState => "BINDING_FOAM_STATE",
+            Self::Displacement => "BINDING_DISPLACEMENT",
+            Self::Derivatives => "BINDING_DERIVATIVES",
+            Self::Foam => "BINDING_FOAM",
+            Self::MipSource => "BINDING_MIP_SOURCE",
+            Self::MipLevelA => "BINDING_MIP_LEVEL_A",
+            Self::MipLevelB => "BINDING_MIP_LEVEL_B",
+            Self::MipLevelC => "BINDING_MIP_LEVEL_C",
+            Self::MipGroup => "BINDING_MIP_GROUP",
+            Self::Radix2Butterflies => "BINDING_RADIX2_BUTTERFLIES",
+            Self::Radix2Source => "BINDING_RADIX2_SOURCE",
+            Self::Radix2Target => "BINDING_RADIX2_TARGET",
+            Self::Radix2Stage => "BINDING_RADIX2_STAGE",
+        }
+    }
+
+    /// Its layout entry: the one place that says what kind of resource it is. `format` is the
+    /// simulation textures' format.
+    pub fn layout_entry(self, format: TextureFormat) -> BindGroupLayoutEntryBuilder {
+        let storage_texture = texture_storage_2d_array(format, StorageTextureAccess::WriteOnly);
+        match self {
+            Self::Params => uniform_buffer::<GpuOceanSpectrumParams>(false),
+            Self::Frame => uniform_buffer::<GpuOceanFrame>(false),
+            Self::MipGroup => uniform_buffer::<GpuMipGroup>(false),
+            Self::Radix2Stage => uniform_buffer::<GpuRadixStage>(true),
+            Self::FrequencyIndex
+            | Self::Twiddles
+            | Self::Radix2Butterflies
+            | Self::Radix2Source => storage_buffer_read_only_sized(false, None),
+            Self::H0 | Self::Fields | Self::FoamState | Self::Radix2Target => {
+                storage_buffer_sized(false, None)
+            }
+            Self::Displacement
+            | Self::Derivatives
+            | Self::Foam
+            | Self::MipLevelA
+            | Self::MipLevelB
+            | Self::MipLevelC => storage_texture,
+            Self::MipSource => texture_2d_array(TextureSampleType::Float { filterable: false }),
+        }
+    }
+
+    /// The layout of a pass that binds `bindings`, for textures of `format`.
+    pub fn layout(
+        label: &'static str,
+        bindings: &[Self],
+        format: TextureFormat,
+    ) -> BindGroupLayoutDescriptor {
+        let entries: Vec<BindGroupLayoutEntry> = bindings
+            .iter()
+            .map(|b| {
+                b.layout_entry(format)
+                    .build(b.index(), ShaderStages::COMPUTE)
+            })
+            .collect();
+        BindGroupLayoutDescriptor::new(label, &entries)
+    }
+
+    /// The shader defs of every binding index.
+    pub fn shader_defs() -> impl Iterator<Item = ShaderDefVal> {
+        Self::ALL
+            .into_iter()
+            .map(|b| ShaderDefVal::UInt(b.def_name().into(), b.index()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indices_are_distinct_and_in_order() {
+        for (i, binding) in OceanBinding::ALL.into_iter().enumerate() {
+            assert_eq!(binding.index(), i as u32);
+        }
+        let mut names: Vec<&str> = OceanBinding::ALL.iter().map(|b| b.def_name()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), OceanBinding::ALL.len());
+    }
+}

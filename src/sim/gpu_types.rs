@@ -1,0 +1,243 @@
+//! The simulation's uniforms as the shaders see them (`types.wgsl`, `mips.wgsl`,
+//! `fft_radix2.wgsl`), built from the [`OceanSea`] and the step plan.
+
+use bevy::{prelude::*, render::render_resource::ShaderType};
+
+use super::plan::OceanStepPlan;
+use crate::{
+    sea::OceanSea,
+    settings::MAX_CASCADES,
+    spectrum::{
+        dispersion::TANH_SATURATION,
+        jonswap::JONSWAP_BETA,
+        phase::{TICKS_PER_PERIOD, frequency_table_len, time_ticks},
+        spreading::MIN_BETA,
+    },
+};
+
+/// Edge of the 2D workgroups of the per-texel passes (initial spectrum, assembly, mips).
+pub const TEXEL_WORKGROUP_SIZE: u32 = 8;
+
+/// Mip levels one mips dispatch writes.
+pub const MIP_LEVELS_PER_DISPATCH: u32 = 3;
+
+/// One cascade as the shaders see it (`OceanCascade` in `types.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuOceanCascade {
+    /// Tile side, m.
+    pub tile_length: f32,
+    /// Wavenumber spacing 2π/L, rad/m.
+    pub delta_k: f32,
+    /// Band start as a squared integer radius n² + m² (inclusive), from
+    /// [`crate::spectrum::CascadeBand::r2_bounds`].
+    pub r2_min: u32,
+    /// Band end as a squared integer radius (exclusive).
+    pub r2_max: u32,
+}
+
+/// Everything the initial spectrum depends on (`OceanSpectrumParams` in `types.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuOceanSpectrumParams {
+    /// Cascades; entries past `cascade_count` are zero.
+    pub cascades: [GpuOceanCascade; MAX_CASCADES],
+    /// m/s².
+    pub gravity: f32,
+    /// m; negative for deep water.
+    pub depth: f32,
+    /// σ/ρ, m³/s².
+    pub surface_tension_over_density: f32,
+    /// JONSWAP α.
+    pub alpha: f32,
+    /// JONSWAP ω_p, rad/s; 0 for a calm.
+    pub peak_omega: f32,
+    /// JONSWAP γ.
+    pub gamma: f32,
+    /// Horvath's ξ.
+    pub swell: f32,
+    /// Spread blend.
+    pub spread_blend: f32,
+    /// rad.
+    pub wind_direction: f32,
+    /// m.
+    pub short_wave_fade: f32,
+    /// Seed of the wave phases.
+    pub seed: u32,
+    /// Number of cascades.
+    pub cascade_count: u32,
+    /// Entries per cascade of the frequency-index table.
+    pub frequency_table_len: u32,
+    /// [`crate::spectrum::dispersion::TANH_SATURATION`].
+    pub tanh_saturation: f32,
+    /// [`crate::spectrum::jonswap::JONSWAP_BETA`].
+    pub jonswap_beta: f32,
+    /// [`crate::spectrum::spreading::MIN_BETA`].
+    pub min_spreading_beta: f32,
+    /// 2π / [`crate::spectrum::phase::TICKS_PER_PERIOD`]: radians per phase tick.
+    pub turn_to_radians: f32,
+}
+
+impl GpuOceanSpectrumParams {
+    /// The shader view of the sea.
+    pub fn from_sea(sea: &OceanSea) -> Self {
+        let p = &sea.spectrum;
+        let mut cascades = [GpuOceanCascade::default(); MAX_CASCADES];
+        for (gpu, band) in cascades.iter_mut().zip(&sea.bands) {
+            let (r2_min, r2_max) = band.r2_bounds();
+            *gpu = GpuOceanCascade {
+                tile_length: band.tile_length as f32,
+                delta_k: band.delta_k() as f32,
+                r2_min,
+                r2_max,
+            };
+        }
+        Self {
+            cascades,
+            gravity: p.dispersion.gravity as f32,
+            depth: if p.dispersion.depth.is_finite() {
+                p.dispersion.depth as f32
+            } else {
+                -1.0
+            },
+            surface_tension_over_density: p.dispersion.surface_tension_over_density as f32,
+            alpha: p.jonswap.alpha as f32,
+            peak_omega: if p.jonswap.peak_omega.is_finite() {
+                p.jonswap.peak_omega as f32
+            } else {
+                0.0
+            },
+            gamma: p.jonswap.gamma as f32,
+            swell: p.spreading.swell as f32,
+            spread_blend: p.spreading.spread_blend as f32,
+            wind_direction: p.wind_direction as f32,
+            short_wave_fade: p.short_wave_fade as f32,
+            seed: sea.settings.seed,
+            cascade_count: sea.cascade_count(),
+            frequency_table_len: Self::frequency_table_len(sea),
+            tanh_saturation: TANH_SATURATION as f32,
+            jonswap_beta: JONSWAP_BETA as f32,
+            min_spreading_beta: MIN_BETA as f32,
+            turn_to_radians: (std::f64::consts::TAU / TICKS_PER_PERIOD) as f32,
+        }
+    }
+
+    /// Entries per cascade of the frequency-index table: the longest cascade's table.
+    pub fn frequency_table_len(sea: &OceanSea) -> u32 {
+        sea.bands
+            .iter()
+            .map(|band| frequency_table_len(band, sea.fft_size()))
+            .max()
+            .unwrap_or(1)
+    }
+}
+
+/// Per-step values (`OceanFrame` in `types.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuOceanFrame {
+    /// ⌊frac(t/T)·2³²⌋.
+    pub ticks: u32,
+    /// λ.
+    pub choppiness: f32,
+    /// Jacobian below which foam grows.
+    pub foam_threshold: f32,
+    /// 1 when foam is simulated.
+    pub foam_enabled: u32,
+    /// Packed complex fields the FFT computes, 1 to 4 ([`OceanSea::packed_field_count`]).
+    pub field_count: u32,
+    /// Cascades updated this step (the first entries of `cascade_list`); the dispatches cover
+    /// only these.
+    pub update_count: u32,
+    /// 1 when the foam texture and its mips are written this step: while foam is on, and once
+    /// more after it is turned off, to clear it.
+    pub write_foam: u32,
+    /// The cascades updated this step, ascending.
+    pub cascade_list: UVec4,
+    /// Per cascade: growth rate × its Δt since its last update.
+    pub foam_growth: Vec4,
+    /// Per cascade: e^{−ζΔt} for its Δt since its last update.
+    pub foam_decay: Vec4,
+}
+
+impl GpuOceanFrame {
+    /// The frame values of a step of `sea` at simulated time `seconds`.
+    pub fn new(sea: &OceanSea, seconds: f64, plan: &OceanStepPlan) -> Self {
+        let settings = &sea.settings;
+        let foam = &settings.foam;
+        let mut frame = Self {
+            ticks: time_ticks(seconds, sea.loop_period()),
+            choppiness: settings.choppiness,
+            foam_threshold: foam.threshold,
+            foam_enabled: u32::from(foam.enabled),
+            field_count: plan.field_count,
+            update_count: plan.cascades.len().min(MAX_CASCADES) as u32,
+            write_foam: u32::from(plan.write_foam),
+            ..default()
+        };
+        for (slot, &(cascade, delta)) in plan.cascades.iter().take(MAX_CASCADES).enumerate() {
+            let c = cascade as usize % MAX_CASCADES;
+            let dt = delta.abs();
+            frame.cascade_list[slot] = cascade;
+            frame.foam_growth[c] = (f64::from(foam.growth) * dt) as f32;
+            frame.foam_decay[c] = (-f64::from(foam.decay) * dt).exp() as f32;
+        }
+        frame
+    }
+}
+
+/// One dispatch of the mips pass (`MipGroup` in `mips.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuMipGroup {
+    /// Levels written, 1 to [`MIP_LEVELS_PER_DISPATCH`].
+    pub levels: u32,
+    /// Texels per side of the first level written.
+    pub size: u32,
+}
+
+/// One stage of the baseline radix-2 FFT (`RadixStage` in `fft_radix2.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct GpuRadixStage {
+    /// Stage, 0..log₂N.
+    pub stage: u32,
+    /// 0: along x, 1: along z.
+    pub axis: u32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_frame_lists_the_planned_cascades_with_their_foam_steps() {
+        let sea = OceanSea::default();
+        let plan = OceanStepPlan {
+            initial_spectrum: false,
+            cascades: vec![(0, 0.5), (2, -0.25)],
+            field_count: 4,
+            write_foam: true,
+        };
+        let frame = GpuOceanFrame::new(&sea, 250.0, &plan);
+        assert_eq!(frame.update_count, 2);
+        assert_eq!(frame.cascade_list.truncate(), UVec2::new(0, 2).extend(0));
+        // A quarter of the default 1000 s loop.
+        assert_eq!(frame.ticks, 1 << 30);
+        let foam = &sea.settings.foam;
+        assert!((frame.foam_growth[0] - foam.growth * 0.5).abs() < 1e-6);
+        // Time running backward still decays foam.
+        assert!((frame.foam_decay[2] - (-foam.decay * 0.25).exp()).abs() < 1e-6);
+        assert_eq!(frame.foam_growth[1], 0.0);
+        assert_eq!(frame.write_foam, 1);
+    }
+
+    #[test]
+    fn spectrum_params_follow_the_sea() {
+        let sea = OceanSea::default();
+        let params = GpuOceanSpectrumParams::from_sea(&sea);
+        assert_eq!(params.cascade_count, 3);
+        assert_eq!(params.depth, -1.0);
+        assert_eq!(params.cascades[3], GpuOceanCascade::default());
+        let (r2_min, r2_max) = sea.bands[1].r2_bounds();
+        assert_eq!(
+            (params.cascades[1].r2_min, params.cascades[1].r2_max),
+            (r2_min, r2_max)
+        );
+    }
+}

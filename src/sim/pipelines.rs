@@ -1,0 +1,301 @@
+//! The simulation's compute pipelines: one layout per pass from the binding map, the shaders,
+//! their specialisation by FFT size (constants as shader defs), and the queue system that asks
+//! the pipeline cache for them when N changes.
+
+use bevy::{
+    asset::load_embedded_asset,
+    prelude::*,
+    render::render_resource::{
+        BindGroupLayoutDescriptor, CachedComputePipelineId, ComputePipelineDescriptor,
+        PipelineCache, SpecializedComputePipeline, SpecializedComputePipelines,
+    },
+    shader::ShaderDefVal,
+};
+
+use super::{
+    OceanTexturePrecision, bindings::OceanBinding, extract::ExtractedOcean, gpu_types,
+    pass::OceanPass,
+};
+use crate::{
+    fft::workgroup_size,
+    settings::{MAX_CASCADES, OceanFftAlgorithm},
+    spectrum::noise::SECOND_UNIFORM_SALT,
+};
+
+/// Key of a specialised simulation pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct OceanPipelineKey {
+    /// The pass.
+    pub pass: OceanPass,
+    /// FFT size N.
+    pub fft_size: u32,
+}
+
+/// Bind group layouts and shaders of the simulation passes.
+#[derive(Resource)]
+pub struct OceanPipelines {
+    layouts: Vec<(OceanPass, BindGroupLayoutDescriptor)>,
+    shaders: Vec<(&'static str, Handle<Shader>)>,
+    precision: OceanTexturePrecision,
+}
+
+impl OceanPipelines {
+    /// The layout of `pass`'s bind group.
+    pub fn layout(&self, pass: OceanPass) -> &BindGroupLayoutDescriptor {
+        &self
+            .layouts
+            .iter()
+            .find(|(p, _)| *p == pass)
+            .expect("every pass has a layout")
+            .1
+    }
+
+    fn shader(&self, file: &str) -> &Handle<Shader> {
+        &self
+            .shaders
+            .iter()
+            .find(|(f, _)| *f == file)
+            .expect("every pass's shader is loaded")
+            .1
+    }
+}
+
+impl FromWorld for OceanPipelines {
+    fn from_world(world: &mut World) -> Self {
+        let precision = *world.resource::<OceanTexturePrecision>();
+        let format = precision.format();
+        let layouts = OceanPass::ALL
+            .into_iter()
+            .map(|pass| {
+                (
+                    pass,
+                    OceanBinding::layout(pass.label(), pass.bindings(), format),
+                )
+            })
+            .collect();
+        let shaders = vec![
+            (
+                "initial_spectrum.wgsl",
+                load_embedded_asset!(world, "initial_spectrum.wgsl"),
+            ),
+            ("fft.wgsl", load_embedded_asset!(world, "fft.wgsl")),
+            (
+                "fft_radix2.wgsl",
+                load_embedded_asset!(world, "fft_radix2.wgsl"),
+            ),
+            (
+                "assemble.wgsl",
+                load_embedded_asset!(world, "assemble.wgsl"),
+            ),
+            ("mips.wgsl", load_embedded_asset!(world, "mips.wgsl")),
+        ];
+        Self {
+            layouts,
+            shaders,
+            precision,
+        }
+    }
+}
+
+/// The shader defs of the simulation passes at FFT size `n`: every constant is defined once in
+/// Rust and handed to WGSL here.
+pub fn simulation_shader_defs(n: u32, precision: OceanTexturePrecision) -> Vec<ShaderDefVal> {
+    let mut defs = vec![
+        ShaderDefVal::UInt("FFT_SIZE".into(), n),
+        ShaderDefVal::UInt("LOG2_FFT_SIZE".into(), n.ilog2()),
+        ShaderDefVal::UInt("FFT_WORKGROUP_SIZE".into(), workgroup_size(n)),
+        ShaderDefVal::UInt("MAX_CASCADES".into(), MAX_CASCADES as u32),
+        ShaderDefVal::UInt(
+            "TEXEL_WORKGROUP_SIZE".into(),
+            gpu_types::TEXEL_WORKGROUP_SIZE,
+        ),
+        ShaderDefVal::UInt("SECOND_UNIFORM_SALT".into(), SECOND_UNIFORM_SALT),
+    ];
+    defs.extend(OceanBinding::shader_defs());
+    if precision == OceanTexturePrecision::Full {
+        // `#ifdef` tests presence, not value: the def exists only for full precision.
+        defs.push("FULL_PRECISION".into());
+    }
+    defs
+}
+
+impl SpecializedComputePipeline for OceanPipelines {
+    type Key = OceanPipelineKey;
+
+    fn specialize(&self, key: Self::Key) -> ComputePipelineDescriptor {
+        let (file, entry_point) = key.pass.shader();
+        ComputePipelineDescriptor {
+            label: Some(key.pass.label().into()),
+            layout: vec![self.layout(key.pass).clone()],
+            shader: self.shader(file).clone(),
+            shader_defs: simulation_shader_defs(key.fft_size, self.precision),
+            entry_point: Some(entry_point.into()),
+            // Every pass writes its workgroup memory before reading it.
+            zero_initialize_workgroup_memory: false,
+            ..default()
+        }
+    }
+}
+
+/// The specialised pipelines for the current FFT size.
+#[derive(Resource, Clone, Debug)]
+pub struct OceanPipelineIds {
+    /// FFT size they were specialised for.
+    pub fft_size: u32,
+    ids: Vec<(OceanPass, CachedComputePipelineId)>,
+}
+
+impl OceanPipelineIds {
+    /// The pipeline of `pass`.
+    pub fn id(&self, pass: OceanPass) -> CachedComputePipelineId {
+        self.ids
+            .iter()
+            .find(|(p, _)| *p == pass)
+            .expect("every pass is specialised")
+            .1
+    }
+
+    /// The passes of a step with `algorithm`, the initial spectrum included.
+    fn passes(algorithm: OceanFftAlgorithm) -> impl Iterator<Item = OceanPass> {
+        std::iter::once(OceanPass::InitialSpectrum).chain(OceanPass::step(algorithm))
+    }
+
+    /// Whether every pipeline the chosen FFT algorithm uses has compiled.
+    pub fn ready(&self, cache: &PipelineCache, algorithm: OceanFftAlgorithm) -> bool {
+        Self::passes(algorithm).all(|pass| cache.get_compute_pipeline(self.id(pass)).is_some())
+    }
+}
+
+/// Specialises (or looks up) the pipelines for the current FFT size.
+pub fn queue_ocean_pipelines(
+    mut commands: Commands,
+    ocean: Option<Res<ExtractedOcean>>,
+    pipelines: Res<OceanPipelines>,
+    mut specialized: ResMut<SpecializedComputePipelines<OceanPipelines>>,
+    cache: Res<PipelineCache>,
+    ids: Option<Res<OceanPipelineIds>>,
+) {
+    let Some(ocean) = ocean else {
+        return;
+    };
+    let fft_size = ocean.sea.fft_size();
+    if ids.is_some_and(|ids| ids.fft_size == fft_size) {
+        return;
+    }
+    let ids = OceanPass::ALL
+        .into_iter()
+        .map(|pass| {
+            let key = OceanPipelineKey { pass, fft_size };
+            (pass, specialized.specialize(&cache, &pipelines, key))
+        })
+        .collect();
+    commands.insert_resource(OceanPipelineIds { fft_size, ids });
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+
+    use naga_oil::compose::{
+        ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue,
+    };
+
+    use super::*;
+    use crate::fft::FFT_SIZES;
+
+    /// The import libraries of the simulation, in dependency order.
+    const LIBRARIES: [(&str, &str); 4] = [
+        ("types.wgsl", include_str!("types.wgsl")),
+        ("bindings.wgsl", include_str!("bindings.wgsl")),
+        ("spectrum.wgsl", include_str!("spectrum.wgsl")),
+        ("evolve.wgsl", include_str!("evolve.wgsl")),
+    ];
+
+    fn source(file: &str) -> &'static str {
+        match file {
+            "initial_spectrum.wgsl" => include_str!("initial_spectrum.wgsl"),
+            "fft.wgsl" => include_str!("fft.wgsl"),
+            "fft_radix2.wgsl" => include_str!("fft_radix2.wgsl"),
+            "assemble.wgsl" => include_str!("assemble.wgsl"),
+            "mips.wgsl" => include_str!("mips.wgsl"),
+            other => panic!("no source for {other}"),
+        }
+    }
+
+    fn defs(n: u32, precision: OceanTexturePrecision) -> HashMap<String, ShaderDefValue> {
+        simulation_shader_defs(n, precision)
+            .into_iter()
+            .map(|def| match def {
+                ShaderDefVal::Bool(name, value) => (name, ShaderDefValue::Bool(value)),
+                ShaderDefVal::Int(name, value) => (name, ShaderDefValue::Int(value)),
+                ShaderDefVal::UInt(name, value) => (name, ShaderDefValue::UInt(value)),
+            })
+            .collect()
+    }
+
+    /// Every pass's WGSL composes with its libraries and validates with naga, for every FFT
+    /// size and both precisions, and declares its bindings at the binding map's indices: a
+    /// shader error fails here in seconds, without a GPU.
+    #[test]
+    fn every_pass_composes_and_validates_with_naga() {
+        for n in FFT_SIZES {
+            for precision in [OceanTexturePrecision::Full, OceanTexturePrecision::Half] {
+                let shader_defs = defs(n, precision);
+                let mut composer = Composer::default();
+                for (file, text) in LIBRARIES {
+                    composer
+                        .add_composable_module(ComposableModuleDescriptor {
+                            source: text,
+                            file_path: file,
+                            shader_defs: shader_defs.clone(),
+                            ..default()
+                        })
+                        .unwrap_or_else(|e| panic!("{file}: {e:?}"));
+                }
+                for pass in OceanPass::ALL {
+                    let (file, entry) = pass.shader();
+                    let module = composer
+                        .make_naga_module(NagaModuleDescriptor {
+                            source: source(file),
+                            file_path: file,
+                            shader_defs: shader_defs.clone(),
+                            ..default()
+                        })
+                        .unwrap_or_else(|e| panic!("{file} (N = {n}, {precision:?}): {e:?}"));
+                    let info = naga::valid::Validator::new(
+                        naga::valid::ValidationFlags::all(),
+                        naga::valid::Capabilities::all(),
+                    )
+                    .validate(&module)
+                    .unwrap_or_else(|e| panic!("{file} (N = {n}): {e:?}"));
+                    let (index, _) = module
+                        .entry_points
+                        .iter()
+                        .enumerate()
+                        .find(|(_, e)| e.name == entry)
+                        .unwrap_or_else(|| panic!("{file} has no entry point {entry}"));
+                    // Every resource the entry point uses is in its pass's layout, at the map's
+                    // index (group 0).
+                    let uses = info.get_entry_point(index);
+                    for (handle, global) in module.global_variables.iter() {
+                        let Some(binding) = &global.binding else {
+                            continue;
+                        };
+                        if uses[handle].is_empty() {
+                            continue;
+                        }
+                        assert_eq!(binding.group, 0, "{file}");
+                        assert!(
+                            pass.bindings().iter().any(|b| b.index() == binding.binding),
+                            "{:?} uses binding {} ({:?}), not in its layout {:?}",
+                            pass,
+                            binding.binding,
+                            global.name,
+                            pass.bindings()
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

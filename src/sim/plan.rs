@@ -1,0 +1,295 @@
+//! The step plan: what the simulation runs this frame, decided in one place.
+//!
+//! Takes the extracted sea and clock, the demand (is the ocean seen, which cascades are
+//! resolved) and whether the GPU resources are ready, and produces an [`OceanStepPlan`]: whether
+//! the initial spectrum runs, which cascades are updated with what time step (for foam), how many
+//! packed fields are transformed, and whether the foam texture is written. [`plan_step`] is plain
+//! Rust, unit-tested below; [`prepare_ocean_step`] runs it once per frame in the render world and
+//! writes the frame uniform, so the pass system only records what the plan says.
+
+use bevy::prelude::*;
+
+use super::{
+    OceanSimulationStatus, bind_groups::OceanBindGroups, buffers::OceanBuffers,
+    extract::ExtractedOcean, gpu_types::GpuOceanFrame, pipelines::OceanPipelineIds,
+};
+use crate::{sea::OceanSea, settings::MAX_CASCADES};
+use bevy::render::{
+    render_resource::PipelineCache,
+    renderer::{RenderDevice, RenderQueue},
+};
+
+/// After skipped frames a cascade's foam step spans the time since its last update, capped at
+/// this many foam decay times (foam older than that is gone, e⁻⁵), so one long step does not
+/// saturate the growth term.
+pub const MAX_FOAM_STEP_DECAYS: f64 = 5.0;
+
+/// What the simulation remembers between steps (render world).
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct OceanStepState {
+    /// The initial spectrum must be (re)computed: set when its inputs change.
+    pub spectrum_pending: bool,
+    /// Per cascade, the simulated time of its last update, s (`None`: not since the spectrum
+    /// changed). The next update's foam advances from it, so a paused or skipped cascade
+    /// resumes with the foam of the elapsed time; the most stale cascades update first.
+    pub cascade_times: [Option<f64>; MAX_CASCADES],
+    /// The foam texture may hold foam: turning foam off then clears it once.
+    pub foam_written: bool,
+}
+
+/// What runs this frame.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct OceanStepPlan {
+    /// Run the initial-spectrum pass first.
+    pub initial_spectrum: bool,
+    /// The cascades updated, ascending, each with the simulated time since its last update, s.
+    pub cascades: Vec<(u32, f64)>,
+    /// Packed complex fields transformed per updated cascade.
+    pub field_count: u32,
+    /// The foam texture and its mips are written (foam on, or the one step that clears it).
+    pub write_foam: bool,
+}
+
+impl OceanStepPlan {
+    /// Nothing runs.
+    pub fn is_empty(&self) -> bool {
+        !self.initial_spectrum && self.cascades.is_empty()
+    }
+}
+
+/// What a plan is decided from.
+#[derive(Clone, Copy, Debug)]
+pub struct OceanStepInput<'a> {
+    /// The sea.
+    pub sea: &'a OceanSea,
+    /// Simulated time now, s.
+    pub now: f64,
+    /// Simulated time of the last frame, s.
+    pub delta: f64,
+    /// Someone sees the ocean ([`super::OceanDemand::simulate`]).
+    pub simulate: bool,
+    /// Bit c: cascade c is resolved by some camera ([`super::OceanDemand::cascades`]).
+    pub needed_cascades: u32,
+    /// Pipelines, buffers and bind groups of this sea are ready.
+    pub ready: bool,
+}
+
+/// Decides this frame's step and advances `state`.
+///
+/// Nothing runs while the ocean is unseen or its GPU resources are not ready (the state is kept,
+/// so the next step resumes with the elapsed time). Otherwise the initial spectrum runs when
+/// pending; every cascade is updated on a spectrum change and on the step that clears foam;
+/// else those the demand marks (the first always), at most `cascades_per_frame` of them (0:
+/// all), the most stale first.
+pub fn plan_step(state: &mut OceanStepState, input: OceanStepInput) -> OceanStepPlan {
+    if !input.simulate || !input.ready {
+        return OceanStepPlan::default();
+    }
+    let settings = &input.sea.settings;
+    let foam = &settings.foam;
+    let initial_spectrum = std::mem::take(&mut state.spectrum_pending);
+    let clear_foam = !foam.enabled && state.foam_written;
+    let force_all = initial_spectrum || clear_foam;
+    let count = (input.sea.cascade_count() as usize).min(MAX_CASCADES);
+    let mut chosen: Vec<usize> = (0..count)
+        .filter(|&c| force_all || c == 0 || input.needed_cascades & (1 << c) != 0)
+        .collect();
+    let quota = settings.cascades_per_frame as usize;
+    let now = input.now;
+    if !force_all && quota > 0 && quota < chosen.len() {
+        // Longest wait first; never updated counts as forever; ties by index.
+        let wait = |c: usize| state.cascade_times[c].map_or(f64::INFINITY, |t| (now - t).abs());
+        chosen.sort_by(|&a, &b| wait(b).total_cmp(&wait(a)).then(a.cmp(&b)));
+        chosen.truncate(quota);
+        chosen.sort_unstable();
+    }
+    let cap = (MAX_FOAM_STEP_DECAYS / f64::from(foam.decay)).max(input.delta.abs());
+    let cascades: Vec<(u32, f64)> = chosen
+        .into_iter()
+        .map(|c| {
+            let elapsed = state.cascade_times[c].map_or(input.delta, |last| now - last);
+            state.cascade_times[c] = Some(now);
+            (c as u32, elapsed.clamp(-cap, cap))
+        })
+        .collect();
+    if !cascades.is_empty() {
+        state.foam_written = foam.enabled;
+    }
+    OceanStepPlan {
+        initial_spectrum,
+        write_foam: !cascades.is_empty() && (foam.enabled || clear_foam),
+        field_count: input.sea.packed_field_count,
+        cascades,
+    }
+}
+
+/// Plans this frame's step ([`plan_step`]), writes the frame uniform, and publishes
+/// [`OceanSimulationStatus`].
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a prepare system takes what it reads and writes"
+)]
+pub fn prepare_ocean_step(
+    ocean: Option<Res<ExtractedOcean>>,
+    buffers: Option<ResMut<OceanBuffers>>,
+    bind_groups: Option<Res<OceanBindGroups>>,
+    ids: Option<Res<OceanPipelineIds>>,
+    cache: Res<PipelineCache>,
+    mut state: ResMut<OceanStepState>,
+    mut plan: ResMut<OceanStepPlan>,
+    mut status: ResMut<OceanSimulationStatus>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+) {
+    let (Some(ocean), Some(mut buffers)) = (ocean, buffers) else {
+        *plan = OceanStepPlan::default();
+        return;
+    };
+    let sea = &ocean.sea;
+    let algorithm = sea.settings.fft_algorithm;
+    let ready = buffers.sea_revision == Some(sea.revision)
+        && bind_groups.is_some_and(|groups| groups.is_complete(algorithm))
+        && ids.is_some_and(|ids| ids.fft_size == sea.fft_size() && ids.ready(&cache, algorithm));
+    *plan = plan_step(
+        &mut state,
+        OceanStepInput {
+            sea,
+            now: ocean.clock.seconds,
+            delta: ocean.clock.delta,
+            simulate: ocean.simulate,
+            needed_cascades: ocean.needed_cascades,
+            ready,
+        },
+    );
+    if !plan.cascades.is_empty() {
+        let frame = GpuOceanFrame::new(sea, ocean.clock.seconds, &plan);
+        buffers.frame.set(frame);
+        buffers.frame.write_buffer(&device, &queue);
+    }
+    // This frame's passes leave the fields of this sea once its spectrum is not pending.
+    let current = buffers.sea_revision == Some(sea.revision) && !state.spectrum_pending;
+    let new_status = OceanSimulationStatus {
+        sea_revision: if current { sea.revision } else { 0 },
+        fft_size: sea.fft_size(),
+        cascades: sea.cascade_count(),
+        cascade_times: state.cascade_times,
+    };
+    if *status != new_status {
+        *status = new_status;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::OceanSettings;
+
+    fn input(sea: &OceanSea, now: f64) -> OceanStepInput<'_> {
+        OceanStepInput {
+            sea,
+            now,
+            delta: 1.0 / 60.0,
+            simulate: true,
+            needed_cascades: crate::sim::ALL_CASCADES,
+            ready: true,
+        }
+    }
+
+    fn pending() -> OceanStepState {
+        OceanStepState {
+            spectrum_pending: true,
+            ..default()
+        }
+    }
+
+    #[test]
+    fn the_first_ready_step_computes_the_spectrum_and_every_cascade() {
+        let sea = OceanSea::default();
+        let mut state = pending();
+        // Not ready, or unseen: nothing runs and the state waits.
+        for (ready, simulate) in [(false, true), (true, false)] {
+            let plan = plan_step(
+                &mut state,
+                OceanStepInput {
+                    simulate,
+                    ready,
+                    ..input(&sea, 1.0)
+                },
+            );
+            assert!(plan.is_empty());
+            assert_eq!(state, pending());
+        }
+        let plan = plan_step(&mut state, input(&sea, 1.0));
+        assert!(plan.initial_spectrum && plan.write_foam);
+        assert_eq!(
+            plan.cascades,
+            [(0, 1.0 / 60.0), (1, 1.0 / 60.0), (2, 1.0 / 60.0)]
+        );
+        assert_eq!(plan.field_count, 4);
+        assert!(!state.spectrum_pending && state.foam_written);
+        // The next step: only the step, each cascade by the time since its update.
+        let plan = plan_step(&mut state, input(&sea, 1.5));
+        assert!(!plan.initial_spectrum);
+        assert_eq!(plan.cascades, [(0, 0.5), (1, 0.5), (2, 0.5)]);
+    }
+
+    #[test]
+    fn round_robin_updates_the_most_stale_cascades_first() {
+        let sea = OceanSea::new(&OceanSettings {
+            cascades_per_frame: 1,
+            ..default()
+        });
+        let mut state = pending();
+        plan_step(&mut state, input(&sea, 0.0));
+        let mut order = Vec::new();
+        for frame in 1..=6 {
+            let plan = plan_step(&mut state, input(&sea, f64::from(frame)));
+            assert_eq!(plan.cascades.len(), 1);
+            let (c, dt) = plan.cascades[0];
+            order.push(c);
+            // Its foam advances by the whole time since its own last update.
+            assert_eq!(dt, if frame <= 3 { f64::from(frame) } else { 3.0 });
+        }
+        assert_eq!(order, [0, 1, 2, 0, 1, 2]);
+    }
+
+    #[test]
+    fn unresolved_cascades_wait_and_resume_with_the_elapsed_time() {
+        let sea = OceanSea::default();
+        let mut state = pending();
+        plan_step(&mut state, input(&sea, 0.0));
+        let plan = plan_step(
+            &mut state,
+            OceanStepInput {
+                needed_cascades: 0b001,
+                ..input(&sea, 0.1)
+            },
+        );
+        assert_eq!(plan.cascades, [(0, 0.1)]);
+        let plan = plan_step(&mut state, input(&sea, 0.3));
+        let cascades: Vec<u32> = plan.cascades.iter().map(|&(c, _)| c).collect();
+        assert_eq!(cascades, [0, 1, 2]);
+        assert!((plan.cascades[1].1 - 0.3).abs() < 1e-12);
+        // A long pause is capped at five decay times.
+        let plan = plan_step(&mut state, input(&sea, 1e6));
+        let cap = MAX_FOAM_STEP_DECAYS / f64::from(sea.settings.foam.decay);
+        assert!(plan.cascades.iter().all(|&(_, dt)| dt == cap));
+    }
+
+    #[test]
+    fn foam_off_clears_the_foam_texture_once() {
+        let mut settings = OceanSettings::default();
+        let sea = OceanSea::new(&settings);
+        let mut state = pending();
+        plan_step(&mut state, input(&sea, 0.0));
+        settings.foam.enabled = false;
+        settings.cascades_per_frame = 1;
+        let sea = OceanSea::new(&settings);
+        let clear = plan_step(&mut state, input(&sea, 0.1));
+        assert!(clear.write_foam);
+        assert_eq!(clear.cascades.len(), 3, "every cascade is cleared");
+        let after = plan_step(&mut state, input(&sea, 0.2));
+        assert!(!after.write_foam);
+        assert_eq!(after.cascades.len(), 1);
+    }
+}
