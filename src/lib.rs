@@ -126,3 +126,118 @@ impl Plugin for OceanPlugin {
         ));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::{BTreeMap, BTreeSet};
+
+    /// The top-level modules each top-level module's code uses (`crate::<module>`), from the
+    /// sources; comments and unit tests (from `#[cfg(test)]` on: they may reach across) do
+    /// not count.
+    fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
+        fn files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+            for entry in std::fs::read_dir(dir).expect("src is readable") {
+                let path = entry.expect("an entry").path();
+                if path.is_dir() {
+                    files(&path, out);
+                } else if path.extension().is_some_and(|e| e == "rs") {
+                    out.push(path);
+                }
+            }
+        }
+        let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut paths = Vec::new();
+        files(&src, &mut paths);
+        let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for path in paths {
+            let relative = path.strip_prefix(&src).expect("under src");
+            let module = relative
+                .components()
+                .next()
+                .and_then(|c| c.as_os_str().to_str())
+                .map(|name| name.trim_end_matches(".rs").to_string())
+                .expect("a module");
+            if module == "lib" {
+                continue;
+            }
+            let code: String = std::fs::read_to_string(&path)
+                .expect("a source file")
+                .lines()
+                .take_while(|line| line.trim() != "#[cfg(test)]")
+                .filter(|line| !line.trim_start().starts_with("//"))
+                .collect::<Vec<_>>()
+                .join("\n");
+            let uses = graph.entry(module.clone()).or_default();
+            let mut rest = code.as_str();
+            while let Some(at) = rest.find("crate::") {
+                rest = &rest[at + "crate::".len()..];
+                let names: Vec<String> = if let Some(group) = rest.strip_prefix('{') {
+                    // `crate::{a::x, b}`: the first segment of each item at depth 0.
+                    let (mut depth, mut items, mut item) = (0, Vec::new(), String::new());
+                    for c in group.chars() {
+                        match c {
+                            '{' => depth += 1,
+                            '}' if depth == 0 => break,
+                            '}' => depth -= 1,
+                            ',' if depth == 0 => items.push(std::mem::take(&mut item)),
+                            _ => {}
+                        }
+                        if depth == 0 && c != ',' {
+                            item.push(c);
+                        }
+                    }
+                    items.push(item);
+                    items
+                } else {
+                    vec![rest.to_string()]
+                };
+                for name in names {
+                    let first: String = name
+                        .trim()
+                        .chars()
+                        .take_while(|c| c.is_alphanumeric() || *c == '_')
+                        .collect();
+                    if !first.is_empty() && first != module && first != "prelude" {
+                        uses.insert(first);
+                    }
+                }
+            }
+        }
+        graph
+    }
+
+    /// The data flow of the crate docs: no module depends on itself through others.
+    #[test]
+    fn the_module_graph_has_no_cycle() {
+        let graph = module_graph();
+        assert!(graph.contains_key("sim") && graph.contains_key("surface"));
+        // Depth-first search; a module on the current path reached again is a cycle.
+        fn visit<'a>(
+            module: &'a str,
+            graph: &'a BTreeMap<String, BTreeSet<String>>,
+            path: &mut Vec<&'a str>,
+            done: &mut BTreeSet<&'a str>,
+        ) {
+            if done.contains(module) {
+                return;
+            }
+            if let Some(start) = path.iter().position(|m| *m == module) {
+                panic!("module cycle: {} -> {module}", path[start..].join(" -> "));
+            }
+            path.push(module);
+            for next in graph.get(module).into_iter().flatten() {
+                visit(next, graph, path, done);
+            }
+            path.pop();
+            done.insert(module);
+        }
+        let mut done = BTreeSet::new();
+        for module in graph.keys() {
+            visit(module, &graph, &mut Vec::new(), &mut done);
+        }
+        // The arrows the docs draw.
+        let uses = |a: &str, b: &str| graph.get(a).is_some_and(|set| set.contains(b));
+        assert!(uses("material", "sim") && uses("surface", "material") && uses("sim", "sea"));
+        assert!(!uses("sim", "surface") && !uses("sim", "material") && !uses("sea", "sim"));
+    }
+}

@@ -1,5 +1,6 @@
 //! The editor of every [`OceanSettings`] field, for any `egui::Ui`: [`ocean_settings_editor`].
 
+use bevy::reflect::GetPath;
 use bevy_egui::egui::{self, RichText, Ui};
 
 use super::widgets::{labelled_slider, range_slider, section};
@@ -53,16 +54,22 @@ pub fn ocean_settings_editor(
     *settings != before
 }
 
+/// A slider for every field of [`ranges::SCALAR_SETTINGS`] in `section`, in the table's order.
+fn table_sliders(ui: &mut Ui, s: &mut OceanSettings, section: &str) {
+    for range in ranges::SCALAR_SETTINGS
+        .iter()
+        .filter(|range| range.section == section)
+    {
+        if let Ok(value) = s.path_mut::<f32>(range.field) {
+            range_slider(ui, range, value);
+        }
+    }
+}
+
 fn wind_and_waves(ui: &mut Ui, s: &mut OceanSettings) {
-    section(ui, "Wind and waves", true, |ui| {
-        range_slider(ui, &ranges::WIND_SPEED, &mut s.wind_speed);
+    section(ui, ranges::WAVES, true, |ui| {
+        table_sliders(ui, s, ranges::WAVES);
         range_slider(ui, &ranges::WIND_DIRECTION, &mut s.wind_direction);
-        range_slider(ui, &ranges::FETCH, &mut s.fetch);
-        range_slider(ui, &ranges::PEAK_ENHANCEMENT, &mut s.peak_enhancement);
-        range_slider(ui, &ranges::SWELL, &mut s.swell);
-        range_slider(ui, &ranges::SPREAD_BLEND, &mut s.spread_blend);
-        range_slider(ui, &ranges::SHORT_WAVE_FADE, &mut s.short_wave_fade);
-        range_slider(ui, &ranges::CHOPPINESS, &mut s.choppiness);
         let mut finite = matches!(s.depth, OceanDepth::Finite(_));
         let mut depth = match s.depth {
             OceanDepth::Finite(d) => d,
@@ -80,7 +87,6 @@ fn wind_and_waves(ui: &mut Ui, s: &mut OceanSettings) {
             OceanDepth::Deep
         };
         ui.checkbox(&mut s.capillary_waves, "capillary waves (surface tension)");
-        range_slider(ui, &ranges::GRAVITY, &mut s.gravity);
         ui.horizontal(|ui| {
             ui.add(egui::DragValue::new(&mut s.seed));
             ui.label("seed");
@@ -135,7 +141,7 @@ impl CascadeSlots {
 }
 
 fn simulation(ui: &mut Ui, s: &mut OceanSettings, context: &OceanEditorContext) {
-    section(ui, "Simulation", false, |ui| {
+    section(ui, ranges::SIMULATION, false, |ui| {
         if context.quality_owns_size {
             ui.label(RichText::new("N and the cascade count follow the quality level").weak());
         }
@@ -169,11 +175,6 @@ fn simulation(ui: &mut Ui, s: &mut OceanSettings, context: &OceanEditorContext) 
             }
             ui.data_mut(|d| d.insert_temp(id, slots));
         });
-        range_slider(
-            ui,
-            &ranges::SAMPLES_PER_WAVELENGTH,
-            &mut s.samples_per_wavelength,
-        );
         egui::ComboBox::from_label("GPU FFT")
             .selected_text(format!("{:?}", s.fft_algorithm))
             .show_ui(ui, |ui| {
@@ -214,7 +215,7 @@ fn simulation(ui: &mut Ui, s: &mut OceanSettings, context: &OceanEditorContext) 
             &mut s.skip_unresolved_cascades,
             "skip cascades finer than the camera resolves",
         );
-        range_slider(ui, &ranges::TIME_SCALE, &mut s.time_scale);
+        table_sliders(ui, s, ranges::SIMULATION);
         ui.horizontal(|ui| {
             let paused = s.time_scale == 0.0;
             if ui.button(if paused { "resume" } else { "pause" }).clicked() {
@@ -228,17 +229,13 @@ fn simulation(ui: &mut Ui, s: &mut OceanSettings, context: &OceanEditorContext) 
                 ui.label(format!("t = {seconds:.2} s"));
             }
         });
-        range_slider(ui, &ranges::LOOP_PERIOD, &mut s.loop_period);
     });
 }
 
 fn foam(ui: &mut Ui, s: &mut OceanSettings) {
-    section(ui, "Foam", false, |ui| {
-        let foam = &mut s.foam;
-        ui.checkbox(&mut foam.enabled, "foam");
-        range_slider(ui, &ranges::FOAM_THRESHOLD, &mut foam.threshold);
-        range_slider(ui, &ranges::FOAM_GROWTH, &mut foam.growth);
-        range_slider(ui, &ranges::FOAM_DECAY, &mut foam.decay);
+    section(ui, ranges::FOAM, false, |ui| {
+        ui.checkbox(&mut s.foam.enabled, "foam");
+        table_sliders(ui, s, ranges::FOAM);
     });
 }
 

@@ -19,12 +19,15 @@ use std::f32::consts::PI;
 
 use bevy::math::Vec3;
 
-/// Smallest roughness; below it GGX's D becomes too peaked to sample or shade stably.
-pub const MIN_ROUGHNESS: f32 = 0.03;
-/// Refractive index of air.
-pub const AIR_IOR: f32 = 1.0;
-/// Refractive index of sea water.
-pub const WATER_IOR: f32 = 1.333;
+use crate::settings::ranges;
+
+/// Smallest roughness; below it GGX's D becomes too peaked to sample or shade stably (the
+/// lower end of [`ranges::ROUGHNESS`]).
+pub const MIN_ROUGHNESS: f32 = ranges::ROUGHNESS.min;
+/// Refractive index of air ([`ranges::AIR_IOR`]'s default).
+pub const AIR_IOR: f32 = ranges::AIR_IOR.default;
+/// Refractive index of sea water ([`ranges::WATER_IOR`]'s default).
+pub const WATER_IOR: f32 = ranges::WATER_IOR.default;
 /// Smallest cosine used in denominators (grazing angles stay finite).
 pub const MIN_COSINE: f32 = 1e-4;
 

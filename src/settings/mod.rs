@@ -5,7 +5,7 @@
 //! (NaN becomes the default) and reports one warning naming the field. Nothing a user can type
 //! panics or puts NaN on screen.
 
-use bevy::prelude::*;
+use bevy::{prelude::*, reflect::GetPath};
 use serde::{Deserialize, Serialize};
 
 pub mod ranges;
@@ -325,51 +325,24 @@ impl OceanSettings {
     /// field that was changed. Valid settings are left untouched and return no warning.
     pub fn validate(&mut self) -> Vec<OceanSettingsWarning> {
         let mut c = Checker::default();
-        c.clamp(&ranges::GRAVITY, &mut self.gravity);
-        if let OceanDepth::Finite(depth) = &mut self.depth {
-            c.clamp(&ranges::DEPTH, depth);
+        // The table's order, which is the README's.
+        for range in &ranges::SETTINGS {
+            if ranges::SCALAR_SETTINGS.contains(range) {
+                if range == &ranges::SAMPLES_PER_WAVELENGTH {
+                    self.validate_fft_size(&mut c);
+                }
+                // Every path of the table is an f32 field (tested below).
+                if let Ok(value) = self.path_mut::<f32>(range.field) {
+                    c.clamp(range, value);
+                }
+            } else if range == &ranges::DEPTH {
+                if let OceanDepth::Finite(depth) = &mut self.depth {
+                    c.clamp(&ranges::DEPTH, depth);
+                }
+            } else if range == &ranges::WIND_DIRECTION {
+                self.validate_wind_direction(&mut c);
+            }
         }
-        c.clamp(&ranges::WIND_SPEED, &mut self.wind_speed);
-        if !self.wind_direction.is_finite() {
-            c.warn(
-                ranges::WIND_DIRECTION.field,
-                format!("{} is not an angle; using 0", self.wind_direction),
-            );
-            self.wind_direction = ranges::WIND_DIRECTION.default;
-        } else if !(ranges::WIND_DIRECTION.min..ranges::WIND_DIRECTION.max)
-            .contains(&self.wind_direction)
-        {
-            // Wrapping is not clamping: no warning.
-            self.wind_direction = (self.wind_direction + 180.0).rem_euclid(360.0) - 180.0;
-        }
-        c.clamp(&ranges::FETCH, &mut self.fetch);
-        c.clamp(&ranges::PEAK_ENHANCEMENT, &mut self.peak_enhancement);
-        c.clamp(&ranges::SWELL, &mut self.swell);
-        c.clamp(&ranges::SPREAD_BLEND, &mut self.spread_blend);
-        c.clamp(&ranges::SHORT_WAVE_FADE, &mut self.short_wave_fade);
-        c.clamp(&ranges::CHOPPINESS, &mut self.choppiness);
-        c.clamp(&ranges::TIME_SCALE, &mut self.time_scale);
-        c.clamp(&ranges::LOOP_PERIOD, &mut self.loop_period);
-        if !FFT_SIZES.contains(&self.fft_size) {
-            let clamped = self
-                .fft_size
-                .clamp(MIN_FFT_SIZE, MAX_FFT_SIZE)
-                .checked_next_power_of_two()
-                .unwrap_or(MAX_FFT_SIZE)
-                .min(MAX_FFT_SIZE);
-            c.warn(
-                "fft_size",
-                format!(
-                    "{} is not one of {FFT_SIZES:?}; using {clamped}",
-                    self.fft_size
-                ),
-            );
-            self.fft_size = clamped;
-        }
-        c.clamp(
-            &ranges::SAMPLES_PER_WAVELENGTH,
-            &mut self.samples_per_wavelength,
-        );
         if self.cascades.is_empty() {
             c.warn(
                 "cascades",
@@ -443,11 +416,42 @@ impl OceanSettings {
                 self.loop_period = needed.ceil();
             }
         }
-        let foam = &mut self.foam;
-        c.clamp(&ranges::FOAM_THRESHOLD, &mut foam.threshold);
-        c.clamp(&ranges::FOAM_GROWTH, &mut foam.growth);
-        c.clamp(&ranges::FOAM_DECAY, &mut foam.decay);
         c.0
+    }
+
+    /// Wraps the wind direction into [−180, 180) (no warning: wrapping is not clamping);
+    /// warns and resets a non-finite one.
+    fn validate_wind_direction(&mut self, c: &mut Checker) {
+        let range = &ranges::WIND_DIRECTION;
+        if !self.wind_direction.is_finite() {
+            c.warn(
+                range.field,
+                format!("{} is not an angle; using 0", self.wind_direction),
+            );
+            self.wind_direction = range.default;
+        } else if !(range.min..range.max).contains(&self.wind_direction) {
+            self.wind_direction = (self.wind_direction + 180.0).rem_euclid(360.0) - 180.0;
+        }
+    }
+
+    /// Rounds an FFT size that is not one of [`FFT_SIZES`] up to the next one.
+    fn validate_fft_size(&mut self, c: &mut Checker) {
+        if !FFT_SIZES.contains(&self.fft_size) {
+            let clamped = self
+                .fft_size
+                .clamp(MIN_FFT_SIZE, MAX_FFT_SIZE)
+                .checked_next_power_of_two()
+                .unwrap_or(MAX_FFT_SIZE)
+                .min(MAX_FFT_SIZE);
+            c.warn(
+                "fft_size",
+                format!(
+                    "{} is not one of {FFT_SIZES:?}; using {clamped}",
+                    self.fft_size
+                ),
+            );
+            self.fft_size = clamped;
+        }
     }
 
     /// Parses settings from RON text (as in the presets of `assets/ocean/`); fields that are
@@ -544,6 +548,31 @@ impl OceanSettings {
 mod tests {
     use super::*;
     use crate::sea::{OceanSea, beaufort_number};
+
+    #[test]
+    fn every_scalar_range_names_an_f32_field_with_its_default() {
+        let mut settings = OceanSettings::default();
+        for range in &ranges::SCALAR_SETTINGS {
+            let value = settings
+                .path_mut::<f32>(range.field)
+                .unwrap_or_else(|e| panic!("{}: {e}", range.field));
+            assert_eq!(*value, range.default, "{}", range.field);
+            assert!(
+                !range.section.is_empty(),
+                "{} has no panel section",
+                range.field
+            );
+            // Out of range: clamped, with one warning naming the field.
+            *value = range.max + 1.0;
+            let warnings = settings.clone().validate();
+            assert!(
+                warnings.iter().any(|w| w.field == range.field),
+                "{}: {warnings:?}",
+                range.field
+            );
+            *settings.path_mut::<f32>(range.field).unwrap() = range.default;
+        }
+    }
 
     #[test]
     fn defaults_are_valid() {

@@ -34,6 +34,9 @@ pub struct OceanRange {
     pub unit: &'static str,
     /// How the panel's slider shows it.
     pub scale: OceanScale,
+    /// The panel section of an `OceanSettings` field handled generically ([`SCALAR_SETTINGS`]);
+    /// empty for everything else.
+    pub section: &'static str,
 }
 
 impl OceanRange {
@@ -52,6 +55,7 @@ impl OceanRange {
             default,
             unit,
             scale: OceanScale::Linear,
+            section: "",
         }
     }
 
@@ -66,6 +70,11 @@ impl OceanRange {
             scale: OceanScale::Logarithmic,
             ..Self::linear(field, label, (min, max), default, unit)
         }
+    }
+
+    /// The same range in a section of the panel.
+    const fn in_section(self, section: &'static str) -> Self {
+        Self { section, ..self }
     }
 
     /// Whether `value` lies in the range (NaN does not).
@@ -132,14 +141,21 @@ pub fn readme_number(value: f32) -> String {
 
 // OceanSettings.
 
+/// Panel section of the wind and wave settings.
+pub const WAVES: &str = "Wind and waves";
+/// Panel section of the simulation settings.
+pub const SIMULATION: &str = "Simulation";
+/// Panel section of the foam settings.
+pub const FOAM: &str = "Foam";
+
 /// `gravity`.
 pub const GRAVITY: OceanRange =
-    OceanRange::linear("gravity", "gravity g", (0.1, 100.0), 9.81, "m/s²");
+    OceanRange::linear("gravity", "gravity g", (0.1, 100.0), 9.81, "m/s²").in_section(WAVES);
 /// `depth` when `Finite` (its default is the depth a switch to finite water starts from).
 pub const DEPTH: OceanRange = OceanRange::log("depth", "depth", (0.1, 10_000.0), 100.0, "m");
 /// `wind_speed`.
 pub const WIND_SPEED: OceanRange =
-    OceanRange::linear("wind_speed", "wind speed U₁₀", (0.0, 60.0), 10.0, "m/s");
+    OceanRange::linear("wind_speed", "wind speed U₁₀", (0.0, 60.0), 10.0, "m/s").in_section(WAVES);
 /// `wind_direction` (wrapped into the range, not clamped).
 pub const WIND_DIRECTION: OceanRange = OceanRange::linear(
     "wind_direction",
@@ -149,7 +165,8 @@ pub const WIND_DIRECTION: OceanRange = OceanRange::linear(
     "°",
 );
 /// `fetch`.
-pub const FETCH: OceanRange = OceanRange::log("fetch", "fetch", (10.0, 1.0e7), 100_000.0, "m");
+pub const FETCH: OceanRange =
+    OceanRange::log("fetch", "fetch", (10.0, 1.0e7), 100_000.0, "m").in_section(WAVES);
 /// `peak_enhancement`.
 pub const PEAK_ENHANCEMENT: OceanRange = OceanRange::linear(
     "peak_enhancement",
@@ -157,12 +174,14 @@ pub const PEAK_ENHANCEMENT: OceanRange = OceanRange::linear(
     (1.0, 10.0),
     3.3,
     "",
-);
+)
+.in_section(WAVES);
 /// `swell`.
-pub const SWELL: OceanRange = OceanRange::linear("swell", "swell ξ", (0.0, 1.0), 0.0, "");
+pub const SWELL: OceanRange =
+    OceanRange::linear("swell", "swell ξ", (0.0, 1.0), 0.0, "").in_section(WAVES);
 /// `spread_blend`.
 pub const SPREAD_BLEND: OceanRange =
-    OceanRange::linear("spread_blend", "spread blend", (0.0, 1.0), 1.0, "");
+    OceanRange::linear("spread_blend", "spread blend", (0.0, 1.0), 1.0, "").in_section(WAVES);
 /// `short_wave_fade`.
 pub const SHORT_WAVE_FADE: OceanRange = OceanRange::linear(
     "short_wave_fade",
@@ -170,16 +189,18 @@ pub const SHORT_WAVE_FADE: OceanRange = OceanRange::linear(
     (0.0, 10.0),
     0.01,
     "m",
-);
+)
+.in_section(WAVES);
 /// `choppiness`.
 pub const CHOPPINESS: OceanRange =
-    OceanRange::linear("choppiness", "choppiness λ", (0.0, 3.0), 1.0, "");
+    OceanRange::linear("choppiness", "choppiness λ", (0.0, 3.0), 1.0, "").in_section(WAVES);
 /// `time_scale`.
 pub const TIME_SCALE: OceanRange =
-    OceanRange::linear("time_scale", "time scale", (-10.0, 10.0), 1.0, "×");
+    OceanRange::linear("time_scale", "time scale", (-10.0, 10.0), 1.0, "×").in_section(SIMULATION);
 /// `loop_period`.
 pub const LOOP_PERIOD: OceanRange =
-    OceanRange::log("loop_period", "loop period T", (60.0, 1.0e6), 1000.0, "s");
+    OceanRange::log("loop_period", "loop period T", (60.0, 1.0e6), 1000.0, "s")
+        .in_section(SIMULATION);
 /// `samples_per_wavelength`.
 pub const SAMPLES_PER_WAVELENGTH: OceanRange = OceanRange::linear(
     "samples_per_wavelength",
@@ -187,19 +208,42 @@ pub const SAMPLES_PER_WAVELENGTH: OceanRange = OceanRange::linear(
     (2.0, 16.0),
     4.0,
     "texels",
-);
+)
+.in_section(SIMULATION);
 /// `cascades[i].tile_length` (the default is that of `OceanCascade::default`).
 pub const TILE_LENGTH: OceanRange =
     OceanRange::log("tile_length", "tile", (1.0, 100_000.0), 250.0, "m");
 /// `foam.threshold`.
 pub const FOAM_THRESHOLD: OceanRange =
-    OceanRange::linear("foam.threshold", "Jacobian threshold", (-1.0, 2.0), 0.5, "");
+    OceanRange::linear("foam.threshold", "Jacobian threshold", (-1.0, 2.0), 0.5, "")
+        .in_section(FOAM);
 /// `foam.growth`.
 pub const FOAM_GROWTH: OceanRange =
-    OceanRange::log("foam.growth", "growth", (0.0, 1000.0), 8.0, "1/s");
+    OceanRange::log("foam.growth", "growth", (0.0, 1000.0), 8.0, "1/s").in_section(FOAM);
 /// `foam.decay`.
 pub const FOAM_DECAY: OceanRange =
-    OceanRange::log("foam.decay", "decay ζ", (0.0, 100.0), 0.6, "1/s");
+    OceanRange::log("foam.decay", "decay ζ", (0.0, 100.0), 0.6, "1/s").in_section(FOAM);
+
+/// The `f32` fields of `OceanSettings` that validation and the panel handle from this table
+/// alone, by their reflected path (`foam.growth`): a new one needs its field, its entry here and
+/// its default, nothing else. `depth` (an enum), `wind_direction` (wrapped, not clamped) and the
+/// cascades' tiles are handled by hand.
+pub const SCALAR_SETTINGS: [OceanRange; 14] = [
+    WIND_SPEED,
+    FETCH,
+    PEAK_ENHANCEMENT,
+    SWELL,
+    SPREAD_BLEND,
+    SHORT_WAVE_FADE,
+    CHOPPINESS,
+    GRAVITY,
+    TIME_SCALE,
+    LOOP_PERIOD,
+    SAMPLES_PER_WAVELENGTH,
+    FOAM_THRESHOLD,
+    FOAM_GROWTH,
+    FOAM_DECAY,
+];
 
 /// Every range of `OceanSettings`, in the order of the README's table.
 pub const SETTINGS: [OceanRange; 17] = [
@@ -225,29 +269,14 @@ pub const SETTINGS: [OceanRange; 17] = [
 // OceanMaterial.
 
 /// `water_ior`.
-pub const WATER_IOR: OceanRange = OceanRange::linear(
-    "water_ior",
-    "water IOR",
-    (1.0, 3.0),
-    crate::material::brdf::WATER_IOR,
-    "",
-);
+pub const WATER_IOR: OceanRange =
+    OceanRange::linear("water_ior", "water IOR", (1.0, 3.0), 1.333, "");
 /// `air_ior`.
-pub const AIR_IOR: OceanRange = OceanRange::linear(
-    "air_ior",
-    "air IOR",
-    (1.0, 3.0),
-    crate::material::brdf::AIR_IOR,
-    "",
-);
-/// `roughness` (its minimum is the BRDF's [`crate::material::brdf::MIN_ROUGHNESS`]).
-pub const ROUGHNESS: OceanRange = OceanRange::linear(
-    "roughness",
-    "roughness",
-    (crate::material::brdf::MIN_ROUGHNESS, 1.0),
-    0.04,
-    "",
-);
+pub const AIR_IOR: OceanRange = OceanRange::linear("air_ior", "air IOR", (1.0, 3.0), 1.0, "");
+/// `roughness`; its minimum is the BRDF's [`crate::material::brdf::MIN_ROUGHNESS`] (a mirror-flat
+/// GGX would be a delta function).
+pub const ROUGHNESS: OceanRange =
+    OceanRange::linear("roughness", "roughness", (0.03, 1.0), 0.04, "");
 /// `roughness_filter`.
 pub const ROUGHNESS_FILTER: OceanRange =
     OceanRange::linear("roughness_filter", "roughness filter", (0.0, 4.0), 1.0, "×");
@@ -273,13 +302,8 @@ pub const BUBBLE_DENSITY: OceanRange =
 pub const AMBIENT_SCATTER: OceanRange =
     OceanRange::linear("ambient_scatter", "sky ambient", (0.0, 10.0), 0.3, "");
 /// `foam_roughness`.
-pub const FOAM_ROUGHNESS: OceanRange = OceanRange::linear(
-    "foam_roughness",
-    "foam roughness",
-    (crate::material::brdf::MIN_ROUGHNESS, 1.0),
-    0.7,
-    "",
-);
+pub const FOAM_ROUGHNESS: OceanRange =
+    OceanRange::linear("foam_roughness", "foam roughness", (0.03, 1.0), 0.7, "");
 /// `foam_strength`.
 pub const FOAM_STRENGTH: OceanRange =
     OceanRange::linear("foam_strength", "foam strength", (0.0, 10.0), 1.0, "×");
