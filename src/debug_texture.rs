@@ -46,7 +46,8 @@ pub enum OceanDebugSource {
     Displacement,
     /// `OceanImages::derivatives`: ∂h/∂x, ∂h/∂z, λ∂D_x/∂x, λ∂D_z/∂z.
     Derivatives,
-    /// `OceanImages::foam`: foam coverage, Jacobian J.
+    /// `OceanImages::foam`: foam coverage, Jacobian J of the summed surface (one layer over the
+    /// first tile; the cascade is ignored).
     Foam,
     /// The initial spectrum |h₀(k⃗)|, m (log scale; the channel is ignored).
     InitialSpectrum,
@@ -60,6 +61,20 @@ impl OceanDebugSource {
         Self::Foam,
         Self::InitialSpectrum,
     ];
+
+    /// Texels per side of this source's image.
+    pub fn size(self, images: &OceanImages) -> u32 {
+        if self == Self::Foam {
+            images.foam_size
+        } else {
+            images.fft_size
+        }
+    }
+
+    /// The array layer this source shows for `cascade`.
+    pub fn layer(self, cascade: u32) -> u32 {
+        if self == Self::Foam { 0 } else { cascade }
+    }
 
     /// The names of the channels (r, g, b, a) of this source.
     pub fn channels(self) -> &'static [&'static str] {
@@ -185,7 +200,7 @@ fn update_debug_texture_image(
     let (Some(ocean), true) = (ocean, debug.enabled) else {
         return;
     };
-    let n = ocean.fft_size;
+    let n = debug.source.size(&ocean);
     let fits = images
         .get(&debug.image)
         .is_some_and(|image| image.width() == n && image.height() == n);
@@ -320,6 +335,7 @@ fn prepare_debug_texture(
     if !request.enabled
         || !status.is_some_and(|status| status.simulates(&ocean.sea))
         || buffers.fft_size != images.fft_size
+        || buffers.foam_size != images.foam_size
         || request.cascade >= images.cascades
     {
         commands.remove_resource::<DebugTextureBindGroup>();
@@ -335,13 +351,14 @@ fn prepare_debug_texture(
         commands.remove_resource::<DebugTextureBindGroup>();
         return;
     };
-    if target.texture_descriptor.size.width != images.fft_size {
+    let n = request.source.size(images);
+    if target.texture_descriptor.size.width != n {
         commands.remove_resource::<DebugTextureBindGroup>();
         return;
     }
     let value = GpuDebugTexture {
-        n: images.fft_size,
-        cascade: request.cascade,
+        n,
+        cascade: request.source.layer(request.cascade),
         channel: request.channel.min(3),
         mode: if request.source == OceanDebugSource::InitialSpectrum {
             MODE_SPECTRUM
@@ -372,7 +389,7 @@ fn prepare_debug_texture(
     );
     commands.insert_resource(DebugTextureBindGroup {
         bind_group,
-        n: images.fft_size,
+        n,
         uniform,
     });
 }

@@ -66,6 +66,7 @@
 pub mod debug_texture;
 pub mod device;
 pub mod fft;
+pub mod foam;
 #[cfg(feature = "egui")]
 pub mod gui;
 pub mod headless;

@@ -28,9 +28,14 @@
 use bevy::math::DVec2;
 use rustfft::{FftPlanner, num_complex::Complex64};
 
-use crate::spectrum::{
-    self, CascadeBand, SpectrumParams,
-    phase::{frequency_index_table, phase, time_ticks},
+use crate::{
+    foam::{CascadeDerivatives, MipChain, OceanFoamStep, summed_jacobian},
+    sea::OceanSea,
+    settings::OceanFoamSettings,
+    spectrum::{
+        self, CascadeBand, SpectrumParams,
+        phase::{frequency_index_table, phase, time_ticks},
+    },
 };
 
 /// Index of each packed complex field: real part and imaginary part.
@@ -143,7 +148,7 @@ impl ReferenceFields {
 
 impl ReferenceCascade {
     /// Every cascade of `sea`.
-    pub fn all(sea: &crate::sea::OceanSea) -> Vec<Self> {
+    pub fn all(sea: &OceanSea) -> Vec<Self> {
         sea.bands
             .iter()
             .enumerate()
@@ -291,6 +296,100 @@ impl ReferenceCascade {
     }
 }
 
+/// The foam of a sea simulated on the CPU, in f64, exactly as the GPU's foam pass does it (the
+/// derivative fields of the f64 reference instead of the GPU's FFT): for tests and calibration.
+pub struct ReferenceFoam {
+    cascades: Vec<ReferenceCascade>,
+    lambda: f64,
+    settings: OceanFoamSettings,
+    first_tile: f64,
+    /// Texels per side of the foam grid.
+    pub foam_size: u32,
+    /// Coverage per foam texel, row-major.
+    pub coverage: Vec<f64>,
+    time: Option<f64>,
+    planner: FftPlanner<f64>,
+}
+
+impl ReferenceFoam {
+    /// The foam of `sea`, none yet.
+    pub fn new(sea: &OceanSea) -> Self {
+        let foam_size = sea.foam_size;
+        Self {
+            cascades: ReferenceCascade::all(sea),
+            lambda: f64::from(sea.settings.choppiness),
+            settings: sea.settings.foam,
+            first_tile: sea.first_tile(),
+            foam_size,
+            coverage: vec![0.0; (foam_size * foam_size) as usize],
+            time: None,
+            planner: FftPlanner::new(),
+        }
+    }
+
+    /// Every cascade's derivatives at `time` (two packed inverse FFTs each).
+    pub fn derivatives(&mut self, time: f64) -> Vec<CascadeDerivatives> {
+        let lambda = self.lambda;
+        let planner = &mut self.planner;
+        self.cascades
+            .iter()
+            .map(|cascade| {
+                let n = cascade.n;
+                let evolved = cascade.evolved_spectrum(time);
+                let spectra = |a, b| -> Vec<Complex64> {
+                    let (a, b) = (
+                        cascade.field_spectrum(a, &evolved),
+                        cascade.field_spectrum(b, &evolved),
+                    );
+                    a.iter()
+                        .zip(&b)
+                        .map(|(a, b)| a + Complex64::new(0.0, 1.0) * b)
+                        .collect()
+                };
+                let mut diagonal = spectra(Field::DxDx, Field::DzDz);
+                let mut cross = spectra(Field::DxDz, Field::Height);
+                inverse_fft_2d(planner, &mut diagonal, n);
+                inverse_fft_2d(planner, &mut cross, n);
+                let field = diagonal
+                    .iter()
+                    .zip(&cross)
+                    .map(|(d, x)| [lambda * d.re, lambda * d.im, lambda * x.re])
+                    .collect();
+                CascadeDerivatives {
+                    tile: cascade.band.tile_length,
+                    chain: MipChain::new(field, n),
+                }
+            })
+            .collect()
+    }
+
+    /// Advances the foam to `time` (s) with the sea of that time; returns the Jacobian of the
+    /// summed surface on the foam grid. The first call starts from no foam and a step of `dt`.
+    pub fn step(&mut self, time: f64, dt: f64) -> Vec<f64> {
+        let cascades = self.derivatives(time);
+        let jacobian = summed_jacobian(&cascades, self.first_tile, self.foam_size);
+        let elapsed = self.time.map_or(dt, |last| time - last);
+        let step = OceanFoamStep::new(&self.settings, elapsed);
+        let threshold = f64::from(self.settings.threshold);
+        for (f, &j) in self.coverage.iter_mut().zip(&jacobian) {
+            *f = step.update(*f, j, threshold);
+        }
+        self.time = Some(time);
+        jacobian
+    }
+}
+
+/// H_s of a height field (4 × its standard deviation), m.
+pub fn significant_wave_height_of(heights: &[f64]) -> f64 {
+    if heights.is_empty() {
+        return 0.0;
+    }
+    let mean = heights.iter().sum::<f64>() / heights.len() as f64;
+    let variance =
+        heights.iter().map(|h| (h - mean) * (h - mean)).sum::<f64>() / heights.len() as f64;
+    spectrum::significant_wave_height(variance)
+}
+
 /// In-place unnormalised inverse 2D DFT of a row-major n×n grid:
 /// `f(x, z) = Σ F(k) e^{+i k·x}`.
 pub fn inverse_fft_2d(planner: &mut FftPlanner<f64>, data: &mut [Complex64], n: u32) {
@@ -317,23 +416,24 @@ pub fn inverse_fft_2d(planner: &mut FftPlanner<f64>, data: &mut [Complex64], n: 
 mod tests {
     use super::*;
     use crate::spectrum::{
-        CascadeBand, DispersionParams, JonswapParams, SpreadingParams, cascade_bands,
-        discrete_variance,
+        CascadeBand, DispersionParams, JonswapParams, ShortWaveParams, SpreadingParams,
+        cascade_bands, discrete_variance,
     };
     use std::f64::consts::TAU;
 
     fn sea() -> SpectrumParams {
         let dispersion = DispersionParams::default();
-        SpectrumParams {
+        SpectrumParams::new(
             dispersion,
-            jonswap: JonswapParams::from_wind(8.0, 50_000.0, dispersion.gravity, 3.3),
-            spreading: SpreadingParams {
+            JonswapParams::from_wind(8.0, 50_000.0, dispersion.gravity, Some(3.3)),
+            SpreadingParams {
                 swell: 0.3,
                 spread_blend: 0.9,
             },
-            wind_direction: 0.7,
-            short_wave_fade: 0.0,
-        }
+            0.7,
+            0.0,
+            ShortWaveParams::from_wind(8.0),
+        )
     }
 
     fn full_band(tile_length: f64) -> CascadeBand {
@@ -532,5 +632,68 @@ mod tests {
         }
         let spread = j_exact.iter().map(|j| (j - 1.0).abs()).fold(0.0, f64::max);
         assert!(worst < 0.05 * spread, "worst {worst}, spread {spread}");
+    }
+
+    #[test]
+    fn a_flat_sea_has_no_foam_and_unit_jacobian() {
+        let settings = crate::settings::OceanSettings {
+            wind_speed: 0.0,
+            fft_size: 64,
+            cascades: vec![
+                crate::settings::OceanCascade { tile_length: 100.0 },
+                crate::settings::OceanCascade { tile_length: 20.0 },
+            ],
+            ..crate::settings::OceanSettings::default()
+        };
+        let mut foam = ReferenceFoam::new(&crate::sea::OceanSea::new(&settings));
+        let jacobian = foam.step(1.0, 0.1);
+        assert!(jacobian.iter().all(|&j| (j - 1.0).abs() < 1e-12));
+        assert_eq!(crate::foam::whitecap_fraction(&foam.coverage), 0.0);
+    }
+
+    /// Monahan & O'Muircheartaigh's whitecap fraction, W = 3.84·10⁻⁶ U^3.41, against the foam of
+    /// fully developed seas on the default cascades (the GPU's foam pass, on the CPU in f64).
+    #[test]
+    fn whitecaps_follow_monahan_within_a_factor_of_two() {
+        let run = |wind: f32| {
+            let sea = crate::sea::OceanSea::new(&crate::settings::OceanSettings {
+                wind_speed: wind,
+                fetch: 1e7,
+                ..crate::settings::OceanSettings::default()
+            });
+            let mut foam = ReferenceFoam::new(&sea);
+            // 10 steps a second: the foam settles (1.5/ζ = 15 s) and is averaged over 10 s.
+            let (dt, settle, average) = (0.1, 300, 100);
+            let mut sum = 0.0;
+            for step in 0..settle + average {
+                foam.step(f64::from(step) * dt, dt);
+                if step >= settle {
+                    sum += crate::foam::whitecap_fraction(&foam.coverage);
+                }
+            }
+            (sum / f64::from(average), sea.monahan_whitecap_fraction())
+        };
+        let winds = [10.0, 15.0, 20.0, 26.0];
+        let results: Vec<(f64, f64)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = winds.iter().map(|&w| scope.spawn(move || run(w))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a run"))
+                .collect()
+        });
+        for (wind, (ours, monahan)) in winds.iter().zip(results) {
+            eprintln!(
+                "U {wind} m/s: whitecaps {:.2} %, Monahan {:.2} % (×{:.2})",
+                100.0 * ours,
+                100.0 * monahan,
+                ours / monahan
+            );
+            assert!(
+                (0.5..=2.0).contains(&(ours / monahan)),
+                "U {wind}: {:.2} % against Monahan's {:.2} %",
+                100.0 * ours,
+                100.0 * monahan
+            );
+        }
     }
 }

@@ -50,6 +50,17 @@ pub struct OceanSea {
     pub longest_wavelengths: Vec<f64>,
     /// Shortest wave of the finest cascade, 2π/k_max, m.
     pub shortest_wavelength: f64,
+    /// The measured ocean's wave height for this wind and fetch, m: Kahma & Calkoen (1992)
+    /// fetch-limited, capped at Pierson–Moskowitz fully developed (deep water, no depth limit).
+    pub law_wave_height: f64,
+    /// Mean-square slope (both axes) of the simulated cascades' bands (continuous spectrum).
+    pub simulated_slope_variance: f64,
+    /// Mean-square slope of the waves shorter than the finest cascade, down to
+    /// [`spectrum::SHORTEST_RENDERED_WAVELENGTH`]: what the material adds as roughness.
+    pub unresolved_slope_variance: f64,
+    /// Texels per side of the foam grid over the first cascade's tile
+    /// ([`crate::foam::foam_grid_size`]).
+    pub foam_size: u32,
     /// Packed complex fields the GPU transforms per cascade and step, 1 to 4
     /// ([`crate::settings::OceanFields`], choppiness and foam decide).
     pub packed_field_count: u32,
@@ -107,7 +118,33 @@ impl OceanSea {
             .iter()
             .map(|band| spectrum::discrete_variance(&spectrum, band, settings.fft_size))
             .sum();
+        let wind_speed = f64::from(settings.wind_speed);
+        let gravity = f64::from(settings.gravity);
+        let law_wave_height = spectrum::jonswap::kahma_calkoen_wave_height(
+            wind_speed,
+            f64::from(settings.fetch),
+            gravity,
+        )
+        .min(spectrum::jonswap::pierson_moskowitz_wave_height(
+            wind_speed, gravity,
+        ));
+        let simulated_slope_variance = bands
+            .iter()
+            .map(|band| {
+                spectrum::band_slope_variance(&spectrum, band.k_min.max(band.delta_k()), band.k_max)
+            })
+            .sum();
+        let unresolved_slope_variance = bands.last().map_or(0.0, |band| {
+            spectrum::band_slope_variance(
+                &spectrum,
+                band.k_max,
+                TAU / spectrum::SHORTEST_RENDERED_WAVELENGTH,
+            )
+        });
         Self {
+            law_wave_height,
+            simulated_slope_variance,
+            unresolved_slope_variance,
             significant_wave_height: spectrum::significant_wave_height(discrete),
             continuous_wave_height: spectrum::significant_wave_height(spectrum::total_variance(
                 &spectrum,
@@ -126,6 +163,7 @@ impl OceanSea {
                 .collect(),
             shortest_wavelength: bands.last().map_or(0.0, |band| TAU / band.k_max),
             packed_field_count: settings.packed_field_count(),
+            foam_size: crate::foam::foam_grid_size(bands.first().map_or(0.0, |b| b.tile_length)),
             spectrum,
             bands,
             settings,
@@ -141,6 +179,11 @@ impl OceanSea {
     /// Number of cascades.
     pub fn cascade_count(&self) -> u32 {
         self.bands.len() as u32
+    }
+
+    /// Side of the first cascade's tile, over which the summed surface and its foam repeat, m.
+    pub fn first_tile(&self) -> f64 {
+        self.bands.first().map_or(0.0, |b| b.tile_length)
     }
 
     /// Loop period T, s.
@@ -162,12 +205,40 @@ impl OceanSea {
     pub fn beaufort(&self) -> u8 {
         beaufort_number(f64::from(self.settings.wind_speed))
     }
+
+    /// The mean-square slope the material renders: the simulated bands and the unresolved
+    /// waves it adds as roughness.
+    pub fn rendered_slope_variance(&self) -> f64 {
+        self.simulated_slope_variance + self.unresolved_slope_variance
+    }
+
+    /// Cox & Munk's (1954) mean-square slope of a clean sea in this wind, 0.003 + 5.12·10⁻³ U₁₀
+    /// (measured ± 0.004).
+    pub fn cox_munk_slope_variance(&self) -> f64 {
+        cox_munk_slope_variance(f64::from(self.settings.wind_speed))
+    }
+
+    /// Monahan & O'Muircheartaigh's (1980) whitecap fraction in this wind, 3.84·10⁻⁶ U₁₀^3.41.
+    pub fn monahan_whitecap_fraction(&self) -> f64 {
+        monahan_whitecap_fraction(f64::from(self.settings.wind_speed))
+    }
 }
 
 impl Default for OceanSea {
     fn default() -> Self {
         Self::new(&OceanSettings::default())
     }
+}
+
+/// Cox & Munk's (1954) mean-square slope of a clean sea, both axes: 0.003 + 5.12·10⁻³ U₁₀
+/// (U₁₀ in m/s; they measured U₁₂.₅, within 2 % of U₁₀).
+pub fn cox_munk_slope_variance(wind_speed: f64) -> f64 {
+    0.003 + 5.12e-3 * wind_speed.max(0.0)
+}
+
+/// Monahan & O'Muircheartaigh's (1980) whitecap fraction (0–1): 3.84·10⁻⁶ U₁₀^3.41, at most 1.
+pub fn monahan_whitecap_fraction(wind_speed: f64) -> f64 {
+    (3.84e-6 * wind_speed.max(0.0).powf(3.41)).min(1.0)
 }
 
 /// Beaufort number of a wind speed U₁₀ (m/s): `round((U / 0.836 m/s)^(2/3))`, 0–12.
@@ -261,6 +332,71 @@ mod tests {
         assert_eq!(fields, ["wind_speed", "fft_size"]);
         assert_eq!(sea.fft_size(), 256);
         assert_eq!(sea.settings.wind_speed, OceanSettings::default().wind_speed);
+    }
+
+    #[test]
+    fn the_defaults_and_every_preset_follow_the_measured_ocean() {
+        let presets = crate::settings::PRESETS
+            .iter()
+            .map(|name| (*name, OceanSettings::preset(name).expect("a preset")));
+        for (name, settings) in
+            std::iter::once(("default", OceanSettings::default())).chain(presets)
+        {
+            let sea = OceanSea::new(&settings);
+            if sea.spectrum.dispersion.depth.is_finite() {
+                // Depth-limited (the breaker limit is tested in `spectrum`).
+                continue;
+            }
+            let chi = spectrum::jonswap::dimensionless_fetch(
+                f64::from(settings.wind_speed),
+                f64::from(settings.fetch),
+                f64::from(settings.gravity),
+            );
+            // ±10 % of Kahma–Calkoen fetch-limited, ±5 % of Pierson–Moskowitz fully developed;
+            // the smooth cap joins them (within 10 % everywhere).
+            let tolerance = if chi > 1e5 { 0.05 } else { 0.10 };
+            let ratio = sea.continuous_wave_height / sea.law_wave_height;
+            assert!(
+                (ratio - 1.0).abs() < tolerance,
+                "{name}: H_s {:.2} m, the law {:.2} m (χ {chi:.0})",
+                sea.continuous_wave_height,
+                sea.law_wave_height
+            );
+            // The cascades simulate the spectrum's energy.
+            assert!(
+                sea.significant_wave_height / sea.continuous_wave_height > 0.85,
+                "{name}: the cascades hold {:.2} of {:.2} m",
+                sea.significant_wave_height,
+                sea.continuous_wave_height
+            );
+            // Cox–Munk's slopes within 15 % (their fit covers 3–14 m/s).
+            if (3.0..=14.0).contains(&settings.wind_speed) {
+                let ratio = sea.rendered_slope_variance() / sea.cox_munk_slope_variance();
+                assert!(
+                    (ratio - 1.0).abs() < 0.15,
+                    "{name}: mss ×{ratio:.2} of Cox–Munk"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_laws_at_the_published_points() {
+        // Monahan: 1.0 %, 3.9 %, 10.5 %, 26 % at 10, 15, 20, 26 m/s.
+        for (wind, w) in [(10.0, 0.0099), (15.0, 0.0394), (20.0, 0.105), (26.0, 0.257)] {
+            assert!(
+                (monahan_whitecap_fraction(wind) / w - 1.0).abs() < 0.02,
+                "{wind}"
+            );
+        }
+        assert!((cox_munk_slope_variance(10.0) - 0.0542).abs() < 1e-9);
+        let sea = OceanSea::default();
+        // 10 m/s over 100 km: Kahma–Calkoen's 1.84 m.
+        assert!(
+            (sea.law_wave_height - 1.84).abs() < 0.01,
+            "{}",
+            sea.law_wave_height
+        );
     }
 
     #[test]

@@ -25,8 +25,6 @@ pub enum OceanTexture {
 pub enum ChannelSource {
     /// A field of the reference (times λ when `choppy`).
     Field(Field),
-    /// The Jacobian of the choppy displacement.
-    Jacobian,
 }
 
 /// One output channel: where it is, and what it should hold.
@@ -85,38 +83,25 @@ pub const FIELD_CHANNELS: [OceanChannel; 8] = [
     field("λ∂D_z/∂z", OceanTexture::Derivatives, 3, Field::DzDz, true),
 ];
 
-/// The Jacobian channel of the foam texture.
-pub const JACOBIAN_CHANNEL: OceanChannel = OceanChannel {
-    name: "J",
-    texture: OceanTexture::Foam,
-    channel: 1,
-    source: ChannelSource::Jacobian,
-    choppy: false,
-};
-
 impl OceanChannel {
     /// The reference values of this channel of one cascade, with choppiness `lambda`.
     pub fn expected(&self, fields: &ReferenceFields, lambda: f64) -> Vec<f64> {
         let scale = if self.choppy { lambda } else { 1.0 };
-        match self.source {
-            ChannelSource::Field(f) => fields.get(f).iter().map(|v| v * scale).collect(),
-            ChannelSource::Jacobian => fields.jacobian(lambda),
-        }
+        let ChannelSource::Field(f) = self.source;
+        fields.get(f).iter().map(|v| v * scale).collect()
     }
 
     /// Whether the sea's field set computes this channel (others are zero).
     pub fn computed(&self, sea: &OceanSea) -> bool {
         let count = sea.packed_field_count;
-        match self.source {
-            ChannelSource::Jacobian => count >= 4,
-            ChannelSource::Field(f) => match f {
-                Field::Height => true,
-                // Rides along with h in packed field 0.
-                Field::DxDz => sea.settings.choppiness > 0.0,
-                Field::SlopeX | Field::SlopeZ => count >= 2,
-                Field::DisplacementX | Field::DisplacementZ => count >= 3,
-                Field::DxDx | Field::DzDz => count >= 4,
-            },
+        let ChannelSource::Field(f) = self.source;
+        match f {
+            Field::Height => true,
+            // Rides along with h in packed field 0.
+            Field::DxDz => sea.settings.choppiness > 0.0,
+            Field::SlopeX | Field::SlopeZ => count >= 2,
+            Field::DisplacementX | Field::DisplacementZ => count >= 3,
+            Field::DxDx | Field::DzDz => count >= 4,
         }
     }
 }

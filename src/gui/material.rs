@@ -16,6 +16,7 @@ pub(super) fn material_panel(ui: &mut Ui, m: &mut OceanMaterial) -> bool {
             for (model, label) in [
                 (OceanSpecularModel::Ggx, "GGX (PBR)"),
                 (OceanSpecularModel::BlinnPhong, "Blinn–Phong"),
+                (OceanSpecularModel::Beckmann, "Beckmann"),
             ] {
                 c |= ui
                     .radio_value(&mut m.specular_model, model, label)
@@ -60,18 +61,7 @@ pub(super) fn material_panel(ui: &mut Ui, m: &mut OceanMaterial) -> bool {
             &mut m.fallback_sky_horizon,
             1.0e4,
         );
-        let mut curved = m.planet_radius > 0.0;
-        ui.horizontal(|ui| {
-            c |= ui.checkbox(&mut curved, "curved planet").changed();
-            if curved {
-                if m.planet_radius <= 0.0 {
-                    m.planet_radius = ranges::PLANET_RADIUS.default;
-                }
-                c |= range_slider(ui, &ranges::PLANET_RADIUS, &mut m.planet_radius);
-            } else {
-                m.planet_radius = 0.0;
-            }
-        });
+        c |= range_slider(ui, &ranges::PLANET_RADIUS, &mut m.planet_radius);
         c |= range_slider(
             ui,
             &ranges::DISPLACEMENT_LOD_BIAS,

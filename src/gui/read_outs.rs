@@ -74,6 +74,37 @@ pub(super) fn sea_state(ui: &mut Ui, sea: &OceanSea, precision: Option<String>) 
                         sea.significant_wave_height, sea.continuous_wave_height
                     ),
                 );
+                row(
+                    "  measured ocean",
+                    format!(
+                        "{:.2} m (Kahma–Calkoen 1992, Pierson–Moskowitz fully developed)",
+                        sea.law_wave_height
+                    ),
+                );
+                row(
+                    "mean-square slope",
+                    format!(
+                        "{:.4} ({:.4} simulated + {:.4} roughness)",
+                        sea.rendered_slope_variance(),
+                        sea.simulated_slope_variance,
+                        sea.unresolved_slope_variance
+                    ),
+                );
+                row(
+                    "  measured ocean",
+                    format!("{:.4} (Cox & Munk 1954)", sea.cox_munk_slope_variance()),
+                );
+                row(
+                    "whitecaps, measured",
+                    format!(
+                        "{:.2} % of the sea (Monahan & O'Muircheartaigh 1980)",
+                        100.0 * sea.monahan_whitecap_fraction()
+                    ),
+                );
+                row(
+                    "peak enhancement γ",
+                    format!("{:.2}", sea.spectrum.jonswap.gamma),
+                );
                 row("peak period", format!("{:.1} s", sea.peak_period));
                 row("peak wavelength", format!("{:.1} m", sea.peak_wavelength));
                 row("Beaufort", format!("{}", sea.beaufort()));

@@ -5,10 +5,30 @@ use bevy_egui::egui::{self, Ui};
 
 use crate::settings::{OceanRange, OceanScale};
 
-/// A slider over `range` (its label, unit and scale from the table), with an input box. Drawing
-/// never rewrites a value outside the range (validation owns the ranges); true when it changed.
+/// A slider over `range` (its label, unit and scale from the table), with an input box, and a
+/// checkbox for the range's special value if it has one (the slider shows only without it).
+/// Drawing never rewrites a value outside the range (validation owns the ranges); true when it
+/// changed.
 pub fn range_slider(ui: &mut Ui, range: &OceanRange, value: &mut f32) -> bool {
-    labelled_slider(ui, range.label, range, value)
+    let Some((special, meaning, manual)) = range.special else {
+        return labelled_slider(ui, range.label, range, value);
+    };
+    ui.horizontal(|ui| {
+        let mut on = *value == special;
+        let mut changed = false;
+        if ui
+            .checkbox(&mut on, format!("{}: {meaning}", range.label))
+            .changed()
+        {
+            *value = if on { special } else { manual };
+            changed = true;
+        }
+        if !on {
+            changed |= labelled_slider(ui, "", range, value);
+        }
+        changed
+    })
+    .inner
 }
 
 /// [`range_slider`] with another label (e.g. a cascade's).

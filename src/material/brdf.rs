@@ -100,6 +100,53 @@ pub fn specular_ggx(n: Vec3, v: Vec3, l: Vec3, roughness: f32, f0: f32) -> f32 {
     f * g * d / (4.0 * n_dot_l.max(MIN_COSINE) * n_dot_v.max(MIN_COSINE))
 }
 
+/// Beckmann's normal distribution D(N·H), 1/sr: `exp(−tan²θ/α²) / (π α² cos⁴θ)`, θ the angle of
+/// H to N. α is the RMS slope of the microfacets: their slopes are Gaussian with variance α²/2
+/// per axis, so a slope variance σ² (both axes, as LEADR filters it) is exactly α² = σ².
+pub fn beckmann_distribution(n_dot_h: f32, alpha: f32) -> f32 {
+    let c = n_dot_h.clamp(MIN_COSINE, 1.0);
+    let c2 = c * c;
+    let a2 = alpha * alpha;
+    let tan2 = (1.0 - c2) / c2;
+    (-tan2 / a2).exp() / (PI * a2 * c2 * c2)
+}
+
+/// Smith's Λ for Beckmann at a direction with cosine `n_dot_w` to the normal, by the rational
+/// approximation of Walter et al. (2007, *Microfacet models for refraction through rough
+/// surfaces*): with a = 1/(α tan θ), `(1 − 1.259a + 0.396a²)/(3.535a + 2.181a²)` below a = 1.6,
+/// else 0 (its masking 1/(1 + Λ) within 0.5 % of the exact Λ's,
+/// `(erf(a) − 1)/2 + e^{−a²}/(2a√π)`).
+pub fn beckmann_lambda(n_dot_w: f32, alpha: f32) -> f32 {
+    let c = n_dot_w.clamp(MIN_COSINE, 1.0);
+    let tan = (1.0 - c * c).max(0.0).sqrt() / c;
+    let a = 1.0 / (alpha * tan).max(1e-12);
+    if a >= 1.6 {
+        return 0.0;
+    }
+    (1.0 - 1.259 * a + 0.396 * a * a) / (3.535 * a + 2.181 * a * a)
+}
+
+/// Height-correlated Smith G₂ for Beckmann, in [0, 1].
+pub fn beckmann_g2(n_dot_v: f32, n_dot_l: f32, alpha: f32) -> f32 {
+    1.0 / (1.0 + beckmann_lambda(n_dot_v, alpha) + beckmann_lambda(n_dot_l, alpha))
+}
+
+/// The Beckmann microfacet specular BRDF `F G₂ D / (4 N·L N·V)`, 1/sr, with α = roughness² as
+/// for GGX; 0 when L or V is below the surface.
+pub fn specular_beckmann(n: Vec3, v: Vec3, l: Vec3, roughness: f32, f0: f32) -> f32 {
+    let n_dot_l = n.dot(l);
+    let n_dot_v = n.dot(v);
+    if n_dot_l <= 0.0 || n_dot_v <= 0.0 {
+        return 0.0;
+    }
+    let h = (l + v).normalize_or(n);
+    let alpha = ggx_alpha(roughness);
+    let f = fresnel_schlick(v.dot(h), f0);
+    let g = beckmann_g2(n_dot_v, n_dot_l, alpha);
+    let d = beckmann_distribution(n.dot(h), alpha);
+    f * g * d / (4.0 * n_dot_l.max(MIN_COSINE) * n_dot_v.max(MIN_COSINE))
+}
+
 /// Normalised Blinn–Phong `(s + 8)/(8π) (N·H)^s`, 1/sr, with `H = normalize(L + V)`; 0 when L
 /// is below the surface. `shininess` s ≥ 0 (the smaller, the rougher).
 pub fn specular_blinn_phong(n: Vec3, v: Vec3, l: Vec3, shininess: f32) -> f32 {
@@ -194,6 +241,56 @@ mod tests {
     }
 
     #[test]
+    fn beckmann_projected_distribution_integrates_to_one_and_lambda_is_near_exact() {
+        for roughness in [0.15, 0.3, 0.6] {
+            let alpha = ggx_alpha(roughness);
+            let steps = 20_000;
+            let dt = (PI / 2.0) / steps as f32;
+            let mut sum = 0.0f64;
+            for i in 0..steps {
+                let theta = (i as f32 + 0.5) * dt;
+                let c = theta.cos();
+                sum += f64::from(beckmann_distribution(c, alpha) * c * theta.sin() * dt);
+            }
+            let integral = sum * std::f64::consts::TAU;
+            assert!(
+                (integral - 1.0).abs() < 3e-3,
+                "roughness {roughness}: {integral}"
+            );
+        }
+        // Λ against the exact formula, erf by its series (f64).
+        let erf = |x: f64| {
+            let mut term = x;
+            let mut sum = x;
+            for n in 1..60 {
+                term *= -x * x / f64::from(n);
+                sum += term / f64::from(2 * n + 1);
+            }
+            2.0 / std::f64::consts::PI.sqrt() * sum
+        };
+        for a in [0.2f64, 0.5, 1.0, 1.5] {
+            let exact =
+                (erf(a) - 1.0) / 2.0 + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
+            // cos θ for a = 1/(α tan θ) at α = 0.5.
+            let tan = 1.0 / (0.5 * a);
+            let c = (1.0 / (1.0 + tan * tan)).sqrt();
+            let approx = f64::from(beckmann_lambda(c as f32, 0.5));
+            // The masking G₁ = 1/(1 + Λ) it gives, within 0.5 %.
+            let (g_approx, g_exact) = (1.0 / (1.0 + approx), 1.0 / (1.0 + exact));
+            assert!(
+                (g_approx - g_exact).abs() < 0.005 * g_exact,
+                "a {a}: Λ {approx} vs {exact}"
+            );
+        }
+        for i in 0..=20 {
+            for j in 0..=20 {
+                let g = beckmann_g2(i as f32 / 20.0, j as f32 / 20.0, 0.3);
+                assert!((0.0..=1.0).contains(&g), "{g}");
+            }
+        }
+    }
+
+    #[test]
     fn g2_is_a_fraction() {
         for roughness in [0.0, 0.05, 0.3, 1.0] {
             let alpha = ggx_alpha(roughness);
@@ -223,6 +320,8 @@ mod tests {
                     );
                     let b = specular_blinn_phong(n, v, l, 200.0);
                     assert!(b.is_finite() && b >= 0.0);
+                    let k = specular_beckmann(n, v, l, roughness, f0);
+                    assert!(k.is_finite() && k >= 0.0, "Beckmann r {roughness}: {k}");
                 }
             }
         }
@@ -243,15 +342,24 @@ mod tests {
                 let v = direction(theta_v, 0.0);
                 let (nt, np) = (400, 400);
                 let mut sum = 0.0;
+                let mut beckmann = 0.0;
                 for i in 0..nt {
                     let theta = (i as f32 + 0.5) / nt as f32 * PI / 2.0;
                     for j in 0..np {
                         let phi = (j as f32 + 0.5) / np as f32 * 2.0 * PI;
                         let l = direction(theta, phi);
                         sum += specular_ggx(n, v, l, roughness, 1.0) * theta.cos() * theta.sin();
+                        beckmann +=
+                            specular_beckmann(n, v, l, roughness, 1.0) * theta.cos() * theta.sin();
                     }
                 }
                 let albedo = sum * (PI / 2.0 / nt as f32) * (2.0 * PI / np as f32);
+                let beckmann = beckmann * (PI / 2.0 / nt as f32) * (2.0 * PI / np as f32);
+                // Beckmann's lobe is narrower than the grid at roughness 0.1 (α = 0.01).
+                assert!(
+                    beckmann <= 1.01 && (roughness < 0.5 || beckmann > 0.3),
+                    "Beckmann, roughness {roughness}, θv {theta_v}: {beckmann}"
+                );
                 assert!(
                     albedo <= 1.01,
                     "roughness {roughness}, θv {theta_v}: {albedo}"

@@ -73,6 +73,47 @@ fn specular_ggx(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, roughness: f32, f0: f3
     return f * g * d / (4.0 * max(n_dot_l, min_cosine()) * max(n_dot_v, min_cosine()));
 }
 
+// Beckmann D(N·H), 1/sr: exp(−tan²θ/α²) / (π α² cos⁴θ).
+fn beckmann_distribution(n_dot_h: f32, alpha: f32) -> f32 {
+    let c = clamp(n_dot_h, min_cosine(), 1.0);
+    let c2 = c * c;
+    let a2 = alpha * alpha;
+    let tan2 = (1.0 - c2) / c2;
+    return exp(-tan2 / a2) / (PI * a2 * c2 * c2);
+}
+
+// Smith Λ for Beckmann, Walter et al.'s rational approximation.
+fn beckmann_lambda(n_dot_w: f32, alpha: f32) -> f32 {
+    let c = clamp(n_dot_w, min_cosine(), 1.0);
+    let t = sqrt(max(1.0 - c * c, 0.0)) / c;
+    let a = 1.0 / max(alpha * t, 1e-12);
+    if a >= 1.6 {
+        return 0.0;
+    }
+    return (1.0 - 1.259 * a + 0.396 * a * a) / (3.535 * a + 2.181 * a * a);
+}
+
+fn beckmann_g2(n_dot_v: f32, n_dot_l: f32, alpha: f32) -> f32 {
+    return 1.0 / (1.0 + beckmann_lambda(n_dot_v, alpha) + beckmann_lambda(n_dot_l, alpha));
+}
+
+// F G₂ D / (4 N·L N·V) with Beckmann's D and G₂, α = roughness²; 0 below the surface.
+fn specular_beckmann(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, roughness: f32, f0: f32) -> f32 {
+    let n_dot_l = dot(n, l);
+    let n_dot_v = dot(n, v);
+    if n_dot_l <= 0.0 || n_dot_v <= 0.0 {
+        return 0.0;
+    }
+    var h = l + v;
+    let h_len = length(h);
+    h = select(n, h / h_len, h_len > 0.0);
+    let alpha = ggx_alpha(roughness);
+    let f = fresnel_schlick(dot(v, h), f0);
+    let g = beckmann_g2(n_dot_v, n_dot_l, alpha);
+    let d = beckmann_distribution(dot(n, h), alpha);
+    return f * g * d / (4.0 * max(n_dot_l, min_cosine()) * max(n_dot_v, min_cosine()));
+}
+
 // Normalised Blinn–Phong (s + 8)/(8π) (N·H)^s, H = normalize(L + V).
 fn specular_blinn_phong(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, shininess: f32) -> f32 {
     if dot(n, l) <= 0.0 {

@@ -13,7 +13,8 @@
 //! `L_eye = (1 − F) L_scatter + L_specular + F L_env`, then lerped toward the foam colour by
 //! the foam coverage,
 //!
-//! with `F` Schlick's Fresnel at `N·V` from the refractive indices, `L_specular` the GGX
+//! with `F` Schlick's Fresnel at `N·V` from the refractive indices, `L_specular` the GGX (or
+//! Beckmann, [`OceanSpecularModel`])
 //! microfacet BRDF with height-correlated Smith masking–shadowing (Heitz, *Understanding the
 //! masking-shadowing function*, 2014) or normalised Blinn–Phong, `L_scatter` the empirical
 //! subsurface term of Atlas (Mihelich and Tcheblokov, GDC 2019) plus the sky's light scattered
@@ -66,10 +67,6 @@ pub const SLOPE_VARIANCE_LEVELS: usize = 12;
 /// k = 2.78/w, rad (used for the slopes a mip level removes).
 pub const BOX_FILTER_CUTOFF: f64 = 2.783;
 
-/// Shortest wavelength counted in the unresolved roughness, m (capillary ripples shorter than
-/// this are below any pixel and fade with `short_wave_fade`).
-pub const SHORTEST_ROUGHNESS_WAVELENGTH: f64 = 0.005;
-
 /// Registers [`OceanMaterial`] and its shaders. Added by [`crate::OceanPlugin`].
 pub struct OceanMaterialPlugin;
 
@@ -101,6 +98,10 @@ pub enum OceanSpecularModel {
     /// Normalised Blinn–Phong `(s + 8)/(8π) (N·H)^s` times Schlick Fresnel (the design's
     /// cheaper alternative; `s` from [`OceanMaterial::shininess`]).
     BlinnPhong,
+    /// Beckmann's distribution with Smith masking–shadowing (Walter et al. 2007) and Schlick
+    /// Fresnel: Gaussian microfacet slopes, the distribution the design's interview asks for
+    /// and the one the LEADR-style filter's slope variance maps to exactly (α² = σ²).
+    Beckmann,
 }
 
 /// What the surface shows: the shaded water, or one input of the shading for debugging.
@@ -216,7 +217,8 @@ pub struct OceanMaterialSimulation {
     /// Slope variance (both axes summed) that mip level m of cascade i leaves out:
     /// `slope_variance[m][i]`, from the spectrum.
     pub slope_variance: [[f32; MAX_CASCADES]; SLOPE_VARIANCE_LEVELS],
-    /// Slope variance of the waves shorter than the finest cascade (to 5 mm), both axes.
+    /// Slope variance of the waves shorter than the finest cascade (to
+    /// [`spectrum::SHORTEST_RENDERED_WAVELENGTH`]), both axes: [`OceanSea`]'s.
     pub unresolved_slope_variance: f32,
 }
 
@@ -235,21 +237,21 @@ impl OceanMaterialSimulation {
             out.tile_lengths[i] = band.tile_length as f32;
             let texel = band.tile_length / f64::from(n);
             let k_low = band.k_min.max(band.delta_k());
+            let mut removed = 0.0_f32;
             for (m, level) in out.slope_variance.iter_mut().enumerate() {
                 let cutoff = BOX_FILTER_CUTOFF / (texel * (m as f64).exp2());
-                level[i] = if m + 1 == SLOPE_VARIANCE_LEVELS {
+                let variance = if m + 1 == SLOPE_VARIANCE_LEVELS {
                     spectrum::band_slope_variance(params, k_low, band.k_max)
                 } else {
                     spectrum::band_slope_variance(params, cutoff.max(k_low), band.k_max)
                 } as f32;
+                // A coarser level removes at least what a finer one did (equal bands differ
+                // only by the integration's rounding).
+                removed = removed.max(variance);
+                level[i] = removed;
             }
         }
-        let k_top = bands.last().map_or(0.0, |b| b.k_max);
-        out.unresolved_slope_variance = spectrum::band_slope_variance(
-            params,
-            k_top,
-            std::f64::consts::TAU / SHORTEST_ROUGHNESS_WAVELENGTH,
-        ) as f32;
+        out.unresolved_slope_variance = sea.unresolved_slope_variance as f32;
         out
     }
 }
@@ -317,7 +319,7 @@ pub struct GpuOceanMaterial {
     pub roughness: f32,
     /// Fresnel F0.
     pub normal_reflectance: f32,
-    /// 0 GGX, 1 Blinn–Phong.
+    /// 0 GGX, 1 Blinn–Phong, 2 Beckmann.
     pub specular_model: u32,
     /// Blinn–Phong exponent.
     pub shininess: f32,
@@ -392,9 +394,8 @@ impl OceanMaterial {
         ] {
             checker.clamp(range, value);
         }
-        if self.planet_radius != 0.0 {
-            checker.clamp(&ranges::PLANET_RADIUS, &mut self.planet_radius);
-        }
+        // 0, a flat sea, is the range's special value.
+        checker.clamp(&ranges::PLANET_RADIUS, &mut self.planet_radius);
         let mut color =
             |name: &str, c: &mut LinearRgba, range: &OceanRange, default: LinearRgba| {
                 let fixed = bounded_color(*c, range, default);
@@ -501,6 +502,7 @@ impl AsBindGroupShaderType<GpuOceanMaterial> for OceanMaterial {
             specular_model: match m.specular_model {
                 OceanSpecularModel::Ggx => 0,
                 OceanSpecularModel::BlinnPhong => 1,
+                OceanSpecularModel::Beckmann => 2,
             },
             shininess: m.shininess,
             view_scatter: m.view_scatter,
@@ -674,7 +676,11 @@ mod tests {
             // the cascade's whole slope variance.
             assert_eq!(sim.slope_variance[0][i], 0.0);
             for m in 1..SLOPE_VARIANCE_LEVELS {
-                assert!(sim.slope_variance[m][i] >= sim.slope_variance[m - 1][i]);
+                assert!(
+                    sim.slope_variance[m][i] >= sim.slope_variance[m - 1][i],
+                    "cascade {i}, level {m}: {:?}",
+                    sim.slope_variance.map(|l| l[i])
+                );
             }
             assert!(sim.slope_variance[SLOPE_VARIANCE_LEVELS - 1][i] > 0.0);
         }

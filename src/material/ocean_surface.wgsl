@@ -181,6 +181,8 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
             let h = normalize(l + v);
             lobe = brdf::specular_blinn_phong(n, v, l, material.shininess)
                 * brdf::fresnel_schlick(dot(v, h), material.normal_reflectance);
+        } else if material.specular_model == 2u {
+            lobe = brdf::specular_beckmann(n, v, l, roughness, material.normal_reflectance);
         } else {
             lobe = brdf::specular_ggx(n, v, l, roughness, material.normal_reflectance);
         }

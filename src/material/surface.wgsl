@@ -153,9 +153,9 @@ fn surface_normal(derivatives: vec4<f32>, cross_term: f32) -> vec3<f32> {
 struct SurfaceSample {
     // Unit normal of the displaced surface.
     normal: vec3<f32>,
-    // Foam coverage of all cascades, 0..1 (before `foam_strength`).
+    // Foam coverage of the drawn surface, 0..1 (before `foam_strength`).
     foam: f32,
-    // Smallest Jacobian of the cascades.
+    // Jacobian of the summed cascades at the pixel.
     jacobian: f32,
     // Slope variance (both axes) the mips and the simulation leave out, before the filter scale.
     filtered_slope_variance: f32,
@@ -171,8 +171,6 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
     var dxx = 0.0;
     var dzz = 0.0;
     var dxz = 0.0;
-    var clear = 1.0;
-    var jacobian = 2.0;
     var variance = material.unresolved_slope_variance;
     var slopes = vec4<f32>(0.0);
     let top = f32(#{SLOPE_VARIANCE_LEVELS}u - 1u);
@@ -181,14 +179,11 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
         let uv = texture_coordinate(lagrangian, tile);
         let d = textureSample(derivatives_texture, surface_sampler, uv, i);
         let cross_term = textureSample(displacement_texture, surface_sampler, uv, i).w;
-        let f = textureSample(foam_texture, surface_sampler, uv, i);
         hx += d.x;
         hz += d.y;
         dxx += d.z;
         dzz += d.w;
         dxz += cross_term;
-        clear *= 1.0 - clamp(f.x, 0.0, 1.0);
-        jacobian = min(jacobian, f.y);
         slopes[i] = length(d.xy);
 
         let texels = uv * material.fft_size;
@@ -199,10 +194,14 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
         let m1 = min(m0 + 1u, #{SLOPE_VARIANCE_LEVELS}u - 1u);
         variance += mix(material.slope_variance[m0][i], material.slope_variance[m1][i], fract(lod));
     }
+    // Foam lives on one grid over the first cascade's tile (the summed surface repeats there).
+    let foam_size = f32(textureDimensions(foam_texture).x);
+    let foam_uv = lagrangian / material.tile_lengths.x + vec2(0.5 / foam_size);
+    let foam = textureSample(foam_texture, surface_sampler, foam_uv, 0).x;
     var out: SurfaceSample;
     out.normal = surface_normal(vec4(hx, hz, dxx, dzz), dxz);
-    out.foam = 1.0 - clear;
-    out.jacobian = jacobian;
+    out.foam = clamp(foam, 0.0, 1.0);
+    out.jacobian = (1.0 + dxx) * (1.0 + dzz) - dxz * dxz;
     out.filtered_slope_variance = variance;
     out.cascade_slopes = slopes;
     return out;

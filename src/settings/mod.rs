@@ -14,8 +14,10 @@ pub use ranges::{OceanRange, OceanScale};
 
 use crate::fft::{FFT_SIZES, MAX_FFT_SIZE, MIN_FFT_SIZE};
 use crate::spectrum::{
-    self, CascadeBand, DispersionParams, JonswapParams, SpectrumParams, SpreadingParams,
+    self, CascadeBand, DispersionParams, JonswapParams, ShortWaveParams, SpectrumParams,
+    SpreadingParams,
     dispersion::{WATER_DENSITY, WATER_SURFACE_TENSION},
+    jonswap::{dimensionless_fetch, fetch_peak},
 };
 
 /// Names of the presets shipped in `assets/ocean/<name>.ron`.
@@ -57,7 +59,7 @@ pub const MAX_CASCADES: usize = 4;
 pub const DEFAULT_FFT_SIZE: u32 = 256;
 
 /// Tile lengths of the default cascades, m, longest first.
-pub const DEFAULT_TILE_LENGTHS: [f32; 3] = [500.0, 85.0, 13.0];
+pub const DEFAULT_TILE_LENGTHS: [f32; 3] = [500.0, 500.0 / 6.0, 500.0 / 40.0];
 
 /// The default cascades ([`DEFAULT_TILE_LENGTHS`]).
 pub fn default_cascades() -> Vec<OceanCascade> {
@@ -115,13 +117,15 @@ pub struct OceanFoamSettings {
     /// foam update and the foam texture with its mips (its Jacobian channel keeps the value of
     /// that last step); with [`OceanFields`] below `All` the Jacobian's transform is skipped too.
     pub enabled: bool,
-    /// Jacobian below which foam forms, dimensionless, in [-1, 2]. Default 0.5 (1 is a flat sea,
-    /// 0 a fold).
+    /// Jacobian of the drawn surface (all cascades summed) below which foam forms,
+    /// dimensionless, in [-1, 2]. Default 0.78 (1 is a flat sea, 0 a fold; calibrated with
+    /// `growth` and `decay` to Monahan & O'Muircheartaigh's whitecap fraction, README).
     pub threshold: f32,
     /// Growth rate, foam coverage per second per unit of `threshold − J`, in [0, 1000].
-    /// Default 8.
+    /// Default 16.
     pub growth: f32,
-    /// Decay rate ζ, 1/s, in [0, 100]: foam is multiplied by e^{−ζ Δt} each step. Default 0.6.
+    /// Decay rate ζ, 1/s, in [0, 100]: foam is multiplied by e^{−ζ Δt} each step. Default 0.1
+    /// (whitecaps fade in about 10 s).
     pub decay: f32,
 }
 
@@ -185,17 +189,20 @@ pub struct OceanSettings {
     /// to [-180, 180)). Default 0.
     pub wind_direction: f32,
     /// Fetch F, the distance over which the wind has blown, m, in [10, 10 000 000]. Default
-    /// 100 000. Beyond gF/U₁₀² ≈ 1.7·10⁴ the sea is fully developed and a longer fetch changes
-    /// nothing.
+    /// 100 000. The sea grows with gF/U₁₀² as Kahma & Calkoen (1992) measured and is fully
+    /// developed (Pierson–Moskowitz) beyond about 4·10⁴.
     pub fetch: f32,
-    /// JONSWAP peak enhancement γ, in [1, 10]. Default 3.3 (1 is a Pierson–Moskowitz sea).
+    /// JONSWAP peak enhancement γ, in [1, 10], or 0 for the fetch law's (Donelan et al. 1985:
+    /// about 5 for young seas, 3.4 at gF/U₁₀² = 10³, 1 fully developed). Default 0. The energy
+    /// is the fetch law's for any γ (a larger γ narrows the peak, it adds no energy).
     pub peak_enhancement: f32,
     /// Horvath's swell ξ, in [0, 1]: narrows the spread of long waves. Default 0.
     pub swell: f32,
     /// Spread blend, in [0, 1]: 0 spreads waves in every direction, 1 follows Donelan–Banner's
     /// wind-aligned spread. Default 1.
     pub spread_blend: f32,
-    /// Short-wave fade length l, m, in [0, 10]: waves are scaled by e^{−k²l²}. Default 0.01.
+    /// Short-wave fade length l, m, in [0, 10]: waves are scaled by e^{−k²l²}, an artistic
+    /// control (it removes the short waves Cox & Munk's slopes need). Default 0.
     pub short_wave_fade: f32,
     /// Include surface tension (capillary waves, σ = 0.074 N/m) in the dispersion. Default true.
     pub capillary_waves: bool,
@@ -215,7 +222,9 @@ pub struct OceanSettings {
     /// Texels per wavelength of the shortest wave each cascade simulates, in [2, 16]. Default 4
     /// (fewer shows grid lines in foam, design-notes §2).
     pub samples_per_wavelength: f32,
-    /// The cascades, 1 to 4, longest tile first. Default 500 m, 85 m, 13 m.
+    /// The cascades, 1 to 4, longest tile first. Default 500 m, 83.3 m, 12.5 m. Every tile is
+    /// rounded to the first tile divided by a whole number, so the summed surface repeats
+    /// exactly over the first tile (foam follows the folding of that sum).
     pub cascades: Vec<OceanCascade>,
     /// The GPU FFT algorithm. Default [`OceanFftAlgorithm::Stockham`].
     pub fft_algorithm: OceanFftAlgorithm,
@@ -381,6 +390,7 @@ impl OceanSettings {
                 .dedup_by(|a, b| a.tile_length == b.tile_length);
         }
         self.cascades.truncate(MAX_CASCADES);
+        self.make_tiles_commensurate();
         if self.cascades_per_frame > MAX_CASCADES as u32 {
             c.warn(
                 "cascades_per_frame",
@@ -394,13 +404,16 @@ impl OceanSettings {
         // The loop period must resolve the sea's frequencies: quantised to 2π/T, the peak is off
         // by at most T_p / (2T); at least MIN_LOOPS_PER_PEAK peak periods keep that under 1.6 %
         // (a too-short loop freezes the longest waves at frequency 0).
-        let peak = JonswapParams::from_wind(
+        let chi = dimensionless_fetch(
             f64::from(self.wind_speed),
             f64::from(self.fetch),
             f64::from(self.gravity),
-            1.0,
-        )
-        .peak_omega;
+        );
+        let peak = if self.wind_speed > 0.0 {
+            fetch_peak(chi) * f64::from(self.gravity) / f64::from(self.wind_speed)
+        } else {
+            f64::INFINITY
+        };
         if peak.is_finite() {
             let needed = (MIN_LOOPS_PER_PEAK * std::f64::consts::TAU / peak)
                 .min(f64::from(ranges::LOOP_PERIOD.max)) as f32;
@@ -417,6 +430,23 @@ impl OceanSettings {
             }
         }
         c.0
+    }
+
+    /// Rounds every tile after the first to the first tile over a whole number (at least one
+    /// more than the tile before's), so all cascades repeat over the first tile. Not a warning:
+    /// like wrapping an angle, it keeps the sea the user described.
+    fn make_tiles_commensurate(&mut self) {
+        let Some(first) = self.cascades.first().map(|c| c.tile_length) else {
+            return;
+        };
+        let mut divisor = 1.0_f32;
+        for cascade in self.cascades.iter_mut().skip(1) {
+            divisor = (first / cascade.tile_length).round().max(divisor + 1.0);
+            cascade.tile_length = first / divisor;
+        }
+        // A tile below the range's minimum would have been clamped: the divisors stay ≤ first.
+        self.cascades
+            .retain(|c| c.tile_length >= ranges::TILE_LENGTH.min);
     }
 
     /// Wraps the wind direction into [−180, 180) (no warning: wrapping is not clamping);
@@ -482,8 +512,9 @@ impl OceanSettings {
     /// settings change by [`crate::sea::OceanSea`]: read it there.
     pub(crate) fn spectrum_params(&self) -> SpectrumParams {
         let gravity = f64::from(self.gravity);
-        SpectrumParams {
-            dispersion: DispersionParams {
+        let wind_speed = f64::from(self.wind_speed);
+        SpectrumParams::new(
+            DispersionParams {
                 gravity,
                 depth: self.depth.metres(),
                 surface_tension_over_density: if self.capillary_waves {
@@ -492,19 +523,26 @@ impl OceanSettings {
                     0.0
                 },
             },
-            jonswap: JonswapParams::from_wind(
-                f64::from(self.wind_speed),
+            JonswapParams::from_wind(
+                wind_speed,
                 f64::from(self.fetch),
                 gravity,
-                f64::from(self.peak_enhancement),
+                self.peak_enhancement(),
             ),
-            spreading: SpreadingParams {
+            SpreadingParams {
                 swell: f64::from(self.swell),
                 spread_blend: f64::from(self.spread_blend),
             },
-            wind_direction: f64::from(self.wind_direction).to_radians(),
-            short_wave_fade: f64::from(self.short_wave_fade),
-        }
+            f64::from(self.wind_direction).to_radians(),
+            f64::from(self.short_wave_fade),
+            ShortWaveParams::from_wind(wind_speed),
+        )
+    }
+
+    /// The peak enhancement γ the user chose, or `None` for the fetch law's
+    /// (`peak_enhancement` = 0).
+    pub fn peak_enhancement(&self) -> Option<f64> {
+        (self.peak_enhancement != 0.0).then_some(f64::from(self.peak_enhancement))
     }
 
     /// The wavenumber band of every cascade (assumes validated settings). Derived once per
@@ -646,7 +684,9 @@ mod tests {
                 "peak_enhancement",
                 "choppiness",
                 "fft_size",
-                "cascades"
+                "cascades",
+                // g = 0.1 m/s² makes the peak period 46 s: the loop is raised to 32 of them.
+                "loop_period"
             ]
         );
         assert_eq!(s.gravity, 0.1);

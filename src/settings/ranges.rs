@@ -37,6 +37,9 @@ pub struct OceanRange {
     /// The panel section of an `OceanSettings` field handled generically ([`SCALAR_SETTINGS`]);
     /// empty for everything else.
     pub section: &'static str,
+    /// A value outside the range that is valid too, what it means (`0`: "from the fetch"), and
+    /// the value a widget starts at when the user leaves it.
+    pub special: Option<(f32, &'static str, f32)>,
 }
 
 impl OceanRange {
@@ -56,6 +59,7 @@ impl OceanRange {
             unit,
             scale: OceanScale::Linear,
             section: "",
+            special: None,
         }
     }
 
@@ -77,15 +81,30 @@ impl OceanRange {
         Self { section, ..self }
     }
 
-    /// Whether `value` lies in the range (NaN does not).
-    pub fn contains(&self, value: f32) -> bool {
-        (self.min..=self.max).contains(&value)
+    /// The same range with a special value outside it; leaving it starts at `manual`.
+    const fn with_special(self, value: f32, meaning: &'static str, manual: f32) -> Self {
+        Self {
+            special: Some((value, meaning, manual)),
+            ..self
+        }
     }
 
-    /// `value` clamped into the range; NaN gives the default.
+    /// Whether `value` is the special value.
+    pub fn is_special(&self, value: f32) -> bool {
+        self.special.is_some_and(|(special, ..)| special == value)
+    }
+
+    /// Whether `value` lies in the range or is the special value (NaN does neither).
+    pub fn contains(&self, value: f32) -> bool {
+        (self.min..=self.max).contains(&value) || self.is_special(value)
+    }
+
+    /// `value` clamped into the range (the special value stays); NaN gives the default.
     pub fn clamp(&self, value: f32) -> f32 {
         if value.is_nan() {
             self.default
+        } else if self.is_special(value) {
+            value
         } else {
             value.clamp(self.min, self.max)
         }
@@ -172,9 +191,10 @@ pub const PEAK_ENHANCEMENT: OceanRange = OceanRange::linear(
     "peak_enhancement",
     "peak enhancement γ",
     (1.0, 10.0),
-    3.3,
+    0.0,
     "",
 )
+.with_special(0.0, "from the fetch (Donelan et al. 1985)", 3.3)
 .in_section(WAVES);
 /// `swell`.
 pub const SWELL: OceanRange =
@@ -187,7 +207,7 @@ pub const SHORT_WAVE_FADE: OceanRange = OceanRange::linear(
     "short_wave_fade",
     "short-wave fade l",
     (0.0, 10.0),
-    0.01,
+    0.0,
     "m",
 )
 .in_section(WAVES);
@@ -214,15 +234,20 @@ pub const SAMPLES_PER_WAVELENGTH: OceanRange = OceanRange::linear(
 pub const TILE_LENGTH: OceanRange =
     OceanRange::log("tile_length", "tile", (1.0, 100_000.0), 250.0, "m");
 /// `foam.threshold`.
-pub const FOAM_THRESHOLD: OceanRange =
-    OceanRange::linear("foam.threshold", "Jacobian threshold", (-1.0, 2.0), 0.5, "")
-        .in_section(FOAM);
+pub const FOAM_THRESHOLD: OceanRange = OceanRange::linear(
+    "foam.threshold",
+    "Jacobian threshold",
+    (-1.0, 2.0),
+    0.78,
+    "",
+)
+.in_section(FOAM);
 /// `foam.growth`.
 pub const FOAM_GROWTH: OceanRange =
-    OceanRange::log("foam.growth", "growth", (0.0, 1000.0), 8.0, "1/s").in_section(FOAM);
+    OceanRange::log("foam.growth", "growth", (0.0, 1000.0), 16.0, "1/s").in_section(FOAM);
 /// `foam.decay`.
 pub const FOAM_DECAY: OceanRange =
-    OceanRange::log("foam.decay", "decay ζ", (0.0, 100.0), 0.6, "1/s").in_section(FOAM);
+    OceanRange::log("foam.decay", "decay ζ", (0.0, 100.0), 0.1, "1/s").in_section(FOAM);
 
 /// The `f32` fields of `OceanSettings` that validation and the panel handle from this table
 /// alone, by their reflected path (`foam.growth`): a new one needs its field, its entry here and
@@ -322,7 +347,8 @@ pub const PLANET_RADIUS: OceanRange = OceanRange::log(
     (1.0e6, 1.0e8),
     6_360_000.0,
     "m",
-);
+)
+.with_special(0.0, "a flat sea", 6_360_000.0);
 /// `displacement_lod_bias`.
 pub const DISPLACEMENT_LOD_BIAS: OceanRange = OceanRange::linear(
     "displacement_lod_bias",

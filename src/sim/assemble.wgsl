@@ -1,18 +1,15 @@
-// Assembly pass: the textures materials sample, and foam, from the transformed fields.
+// Assembly pass: the textures materials sample, from the transformed fields.
 //
-// Reads the four packed fields of texel (x, z) of cascade c (fft.wgsl) and writes mip 0 of
-// three 2D-array textures, layer c, rgba32float (FULL_PRECISION) or rgba16float (layout
-// documented on `OceanImages`):
+// Reads the four packed fields of texel (x, z) of cascade c (fft.wgsl) and writes mip 0 of two
+// 2D-array textures, layer c, rgba32float (FULL_PRECISION) or rgba16float (layout documented on
+// `OceanImages`):
 // - displacement: (λ D_x, h, λ D_z, λ ∂D_x/∂z), m;
-// - derivatives:  (∂h/∂x, ∂h/∂z, λ ∂D_x/∂x, λ ∂D_z/∂z);
-// - foam:         (foam coverage in [0, 1], Jacobian J, 0, 0), while foam is on.
-// Only the cascades of `frame.cascade_list` (workgroup z indexes it).
-// J = (1 + λ ∂D_x/∂x)(1 + λ ∂D_z/∂z) − (λ ∂D_x/∂z)² (design-notes §1). Foam persists in
-// `foam_state` and follows foam ← foam · e^{−ζΔt} + growth · Δt · max(0, threshold − J),
-// clamped to [0, 1]: per second, not per frame.
+// - derivatives:  (∂h/∂x, ∂h/∂z, λ ∂D_x/∂x, λ ∂D_z/∂z).
+// Only the cascades of `frame.cascade_list` (workgroup z indexes it). Foam follows the Jacobian
+// of the summed cascades, after the mips (foam.wgsl).
 
-#import bevy_ocean::types::{N, fft_index, texel_index}
-#import bevy_ocean::bindings::{frame, fields, foam_state, displacement, derivatives, foam}
+#import bevy_ocean::types::{N, fft_index}
+#import bevy_ocean::bindings::{frame, fields, displacement, derivatives}
 
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -33,23 +30,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let displacement_xz = lambda * packed[2];
     let dx_dx = lambda * packed[3].x;
     let dz_dz = lambda * packed[3].y;
-    let jacobian = (1.0 + dx_dx) * (1.0 + dz_dz) - dx_dz * dx_dz;
 
     let texel = vec2<i32>(id.xy);
     let layer = i32(c);
     textureStore(displacement, texel, layer, vec4(displacement_xz.x, height, displacement_xz.y, dx_dz));
     textureStore(derivatives, texel, layer, vec4(slope, dx_dx, dz_dz));
-
-    // Without foam neither the foam state nor the foam texture is touched, except on the one
-    // step after foam is turned off, which clears both (re-enabling brings back no old foam).
-    if frame.write_foam != 0u {
-        var coverage = 0.0;
-        let at = texel_index(c, id.x, id.y);
-        if frame.foam_enabled != 0u {
-            let grown = frame.foam_growth[c] * max(0.0, frame.foam_threshold - jacobian);
-            coverage = clamp(foam_state[at] * frame.foam_decay[c] + grown, 0.0, 1.0);
-        }
-        foam_state[at] = coverage;
-        textureStore(foam, texel, layer, vec4(coverage, jacobian, 0.0, 0.0));
-    }
 }

@@ -26,11 +26,10 @@ use super::{
 };
 use crate::settings::OceanFftAlgorithm;
 
-/// The bind groups of one group of mip levels: one per texture (displacement, derivatives,
-/// foam).
+/// The bind groups of one group of mip levels of one texture.
 pub struct OceanMipGroup {
-    /// Per texture: its level below the group as the source, the group's levels as targets.
-    pub textures: [BindGroup; 3],
+    /// Its level below the group as the source, the group's levels as targets.
+    pub bind_group: BindGroup,
     /// Texels per side of the group's first level.
     pub size: u32,
 }
@@ -44,8 +43,13 @@ pub struct OceanBindGroups {
     pub fft: BindGroup,
     /// Assembly.
     pub assemble: BindGroup,
-    /// The mip levels ≥ 1 in groups of [`MIP_LEVELS_PER_DISPATCH`], in order.
-    pub mips: Vec<OceanMipGroup>,
+    /// Foam.
+    pub foam: BindGroup,
+    /// The mip levels ≥ 1 in groups of [`MIP_LEVELS_PER_DISPATCH`], in order, of the
+    /// displacement and the derivatives textures.
+    pub mips: Vec<[OceanMipGroup; 2]>,
+    /// The foam texture's mip groups, in order.
+    pub foam_mips: Vec<OceanMipGroup>,
     /// Baseline FFT: `[to_scratch, to_fields]`, (source `fields`, target scratch) and (source
     /// scratch, target `fields`).
     pub radix2: Option<[BindGroup; 2]>,
@@ -104,10 +108,11 @@ pub fn prepare_ocean_bind_groups(
     };
     let textures = [displacement, derivatives, foam];
     if buffers.sea_revision != Some(ocean.sea.revision)
-        || textures.iter().any(|t| {
+        || [displacement, derivatives].iter().any(|t| {
             t.texture_descriptor.size.width != buffers.fft_size
                 || t.texture_descriptor.size.depth_or_array_layers != buffers.cascades
         })
+        || foam.texture_descriptor.size.width != buffers.foam_size
     {
         // Buffers or images of another size are still in flight: no stale bind group may
         // survive until the new ones exist.
@@ -203,8 +208,22 @@ fn create_bind_groups(
     let initial_spectrum = pass_group(OceanPass::InitialSpectrum);
     let fft = pass_group(OceanPass::FftRows);
     let assemble = pass_group(OceanPass::Assemble);
+    let foam = bind(
+        device,
+        cache,
+        pipelines,
+        OceanPass::Foam,
+        |binding| match binding {
+            OceanBinding::SampledDisplacement => {
+                BindingResource::TextureView(&textures[0].texture_view)
+            }
+            OceanBinding::SampledDerivatives => {
+                BindingResource::TextureView(&textures[1].texture_view)
+            }
+            other => resolved(other),
+        },
+    );
 
-    let levels = textures[0].texture_descriptor.mip_level_count;
     // Bound where a group at the end of the chain has fewer than three levels; never written.
     let unused = device
         .create_texture(&TextureDescriptor {
@@ -212,7 +231,7 @@ fn create_bind_groups(
             size: Extent3d {
                 width: 1,
                 height: 1,
-                depth_or_array_layers: buffers.cascades,
+                depth_or_array_layers: 1,
             },
             mip_level_count: 1,
             sample_count: 1,
@@ -226,25 +245,28 @@ fn create_bind_groups(
             dimension: Some(TextureViewDimension::D2Array),
             ..default()
         });
-    let mut mips = Vec::new();
-    let mut first = 1;
-    while first < levels {
-        let count = (levels - first).min(MIP_LEVELS_PER_DISPATCH);
-        let size = (buffers.fft_size >> first).max(1);
-        let mut group_uniform = UniformBuffer::from(GpuMipGroup {
-            levels: count,
-            size,
-        });
-        group_uniform.set_label(Some("ocean_mip_group"));
-        group_uniform.write_buffer(device, queue);
-        let group_binding = group_uniform.binding().expect("just written");
-        let group = |texture: &GpuImage| {
+    let mip_groups = |texture: &GpuImage, single_layer: bool| -> Vec<OceanMipGroup> {
+        let levels = texture.texture_descriptor.mip_level_count;
+        let width = texture.texture_descriptor.size.width;
+        let mut groups = Vec::new();
+        let mut first = 1;
+        while first < levels {
+            let count = (levels - first).min(MIP_LEVELS_PER_DISPATCH);
+            let size = (width >> first).max(1);
+            let mut group_uniform = UniformBuffer::from(GpuMipGroup {
+                levels: count,
+                size,
+                single_layer: u32::from(single_layer),
+            });
+            group_uniform.set_label(Some("ocean_mip_group"));
+            group_uniform.write_buffer(device, queue);
+            let group_binding = group_uniform.binding().expect("just written");
             let source = mip_view(texture, first - 1);
             let targets: Vec<Option<TextureView>> = (0..MIP_LEVELS_PER_DISPATCH)
                 .map(|i| (i < count).then(|| mip_view(texture, first + i)))
                 .collect();
             let target = |i: usize| targets[i].as_ref().unwrap_or(&unused);
-            bind(
+            let bind_group = bind(
                 device,
                 cache,
                 pipelines,
@@ -257,14 +279,18 @@ fn create_bind_groups(
                     OceanBinding::MipGroup => group_binding.clone(),
                     other => resolved(other),
                 },
-            )
-        };
-        mips.push(OceanMipGroup {
-            textures: textures.map(group),
-            size,
-        });
-        first += count;
-    }
+            );
+            groups.push(OceanMipGroup { bind_group, size });
+            first += count;
+        }
+        groups
+    };
+    let mips = mip_groups(textures[0], false)
+        .into_iter()
+        .zip(mip_groups(textures[1], false))
+        .map(|(a, b)| [a, b])
+        .collect();
+    let foam_mips = mip_groups(textures[2], true);
     let radix2 = buffers.radix2.as_ref().and_then(|radix2| {
         let stages = radix2.stages.binding()?;
         let group = |source: &'_ bevy::render::render_resource::Buffer,
@@ -292,7 +318,9 @@ fn create_bind_groups(
         initial_spectrum,
         fft,
         assemble,
+        foam,
         mips,
+        foam_mips,
         radix2,
         key,
     }

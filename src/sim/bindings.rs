@@ -62,11 +62,15 @@ pub enum OceanBinding {
     Radix2Target = 17,
     /// `RadixStage` uniform (dynamic offset).
     Radix2Stage = 18,
+    /// Every mip of the displacement texture (sampled by the foam pass).
+    SampledDisplacement = 19,
+    /// Every mip of the derivatives texture (sampled by the foam pass).
+    SampledDerivatives = 20,
 }
 
 impl OceanBinding {
     /// Every binding, in index order.
-    pub const ALL: [Self; 19] = [
+    pub const ALL: [Self; 21] = [
         Self::Params,
         Self::Frame,
         Self::H0,
@@ -86,6 +90,8 @@ impl OceanBinding {
         Self::Radix2Source,
         Self::Radix2Target,
         Self::Radix2Stage,
+        Self::SampledDisplacement,
+        Self::SampledDerivatives,
     ];
 
     /// Its index in bind group 0.
@@ -115,6 +121,8 @@ impl OceanBinding {
             Self::Radix2Source => "BINDING_RADIX2_SOURCE",
             Self::Radix2Target => "BINDING_RADIX2_TARGET",
             Self::Radix2Stage => "BINDING_RADIX2_STAGE",
+            Self::SampledDisplacement => "BINDING_SAMPLED_DISPLACEMENT",
+            Self::SampledDerivatives => "BINDING_SAMPLED_DERIVATIVES",
         }
     }
 
@@ -140,7 +148,9 @@ impl OceanBinding {
             | Self::MipLevelA
             | Self::MipLevelB
             | Self::MipLevelC => storage_texture,
-            Self::MipSource => texture_2d_array(TextureSampleType::Float { filterable: false }),
+            Self::MipSource | Self::SampledDisplacement | Self::SampledDerivatives => {
+                texture_2d_array(TextureSampleType::Float { filterable: false })
+            }
         }
     }
 

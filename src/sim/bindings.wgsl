@@ -30,6 +30,9 @@
 @group(0) @binding(#{BINDING_MIP_LEVEL_C}) var mip_level_c: texture_storage_2d_array<rgba16float, write>;
 #endif
 @group(0) @binding(#{BINDING_MIP_SOURCE}) var mip_source: texture_2d_array<f32>;
+// Every mip of the displacement and derivatives textures, for the foam pass.
+@group(0) @binding(#{BINDING_SAMPLED_DISPLACEMENT}) var sampled_displacement: texture_2d_array<f32>;
+@group(0) @binding(#{BINDING_SAMPLED_DERIVATIVES}) var sampled_derivatives: texture_2d_array<f32>;
 @group(0) @binding(#{BINDING_MIP_GROUP}) var<uniform> mip_group: MipGroup;
 @group(0) @binding(#{BINDING_RADIX2_BUTTERFLIES}) var<storage, read> butterflies: array<Butterfly>;
 @group(0) @binding(#{BINDING_RADIX2_SOURCE}) var<storage, read> radix2_source: array<vec2<f32>>;

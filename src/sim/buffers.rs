@@ -34,6 +34,8 @@ pub struct OceanBuffers {
     pub cascades: u32,
     /// Entries per cascade of the frequency-index table.
     pub frequency_table_len: u32,
+    /// Texels per side of the foam grid.
+    pub foam_size: u32,
     /// The sea revision whose inputs the buffers hold (`None`: not filled yet).
     pub sea_revision: Option<u64>,
     /// Spectrum parameters (rewritten when they change).
@@ -48,7 +50,7 @@ pub struct OceanBuffers {
     pub twiddles: Buffer,
     /// Packed complex fields, `vec2<f32>` per texel per field per cascade.
     pub fields: Buffer,
-    /// Foam coverage, f32 per texel per cascade.
+    /// Foam coverage, f32 per foam texel.
     pub foam_state: Buffer,
     /// Buffers of the baseline radix-2 FFT, only while it is selected.
     pub radix2: Option<Radix2Buffers>,
@@ -113,8 +115,10 @@ impl OceanBuffers {
         n: u32,
         cascades: u32,
         frequency_table_len: u32,
+        foam_size: u32,
     ) -> Self {
         let texels = u64::from(n) * u64::from(n) * u64::from(cascades);
+        let foam_texels = u64::from(foam_size) * u64::from(foam_size);
         let twiddle_bytes: Vec<u8> = twiddles(n)
             .iter()
             .flatten()
@@ -133,6 +137,7 @@ impl OceanBuffers {
             fft_size: n,
             cascades,
             frequency_table_len,
+            foam_size,
             sea_revision: None,
             spectrum_params: UniformBuffer::default(),
             frame,
@@ -145,7 +150,7 @@ impl OceanBuffers {
             twiddles,
             fields: storage(device, "ocean_fields", texels * 4 * 8),
             // Zeroed by wgpu: a new ocean starts without foam.
-            foam_state: storage(device, "ocean_foam_state", texels * 4),
+            foam_state: storage(device, "ocean_foam_state", foam_texels * 4),
             radix2: None,
             last_params: None,
             last_frequency_inputs: None,
@@ -157,6 +162,7 @@ impl OceanBuffers {
         self.fft_size == sea.fft_size()
             && self.cascades == sea.cascade_count()
             && self.frequency_table_len == frequency_table_len
+            && self.foam_size == sea.foam_size
     }
 
     /// Uploads what changed of the spectrum parameters and the frequency table, and creates or
@@ -175,6 +181,7 @@ impl OceanBuffers {
             self.last_params = Some(params);
             state.spectrum_pending = true;
             state.cascade_times = [None; MAX_CASCADES];
+            state.foam_time = None;
         }
 
         let inputs = sea.frequency_inputs();
@@ -245,6 +252,7 @@ pub fn prepare_ocean_buffers(
                 sea.fft_size(),
                 sea.cascade_count(),
                 table_len,
+                sea.foam_size,
             );
             fresh.fill(sea, &mut state, &device, &queue);
             // New buffers: no foam in them yet.

@@ -5,9 +5,11 @@ use bevy::{prelude::*, render::render_resource::ShaderType};
 
 use super::plan::OceanStepPlan;
 use crate::{
+    foam::{OceanFoamStep, foam_lod},
     sea::OceanSea,
     settings::MAX_CASCADES,
     spectrum::{
+        capillary::{CAPILLARY_PHASE_SPEED, CAPILLARY_WAVENUMBER, SHORT_WAVE_ONSET},
         dispersion::TANH_SATURATION,
         jonswap::JONSWAP_BETA,
         phase::{TICKS_PER_PERIOD, frequency_table_len, time_ticks},
@@ -60,6 +62,16 @@ pub struct GpuOceanSpectrumParams {
     pub wind_direction: f32,
     /// m.
     pub short_wave_fade: f32,
+    /// κk_p, where the JONSWAP tail fades, rad/m (0 for a calm).
+    pub tail_wavenumber: f32,
+    /// k_p, rad/m (0 for a calm).
+    pub peak_wavenumber: f32,
+    /// c_p = ω_p/k_p, m/s (0 for a calm).
+    pub peak_phase_speed: f32,
+    /// Elfouhaily's α_m.
+    pub short_alpha: f32,
+    /// The wind's friction velocity u*, m/s.
+    pub friction_velocity: f32,
     /// Seed of the wave phases.
     pub seed: u32,
     /// Number of cascades.
@@ -74,6 +86,16 @@ pub struct GpuOceanSpectrumParams {
     pub min_spreading_beta: f32,
     /// 2π / [`crate::spectrum::phase::TICKS_PER_PERIOD`]: radians per phase tick.
     pub turn_to_radians: f32,
+    /// [`crate::spectrum::capillary::CAPILLARY_WAVENUMBER`].
+    pub capillary_wavenumber: f32,
+    /// [`crate::spectrum::capillary::CAPILLARY_PHASE_SPEED`].
+    pub capillary_phase_speed: f32,
+    /// [`crate::spectrum::capillary::SHORT_WAVE_ONSET`].
+    pub short_wave_onset: f32,
+    /// Texels per side of the foam grid ([`OceanSea::foam_size`]).
+    pub foam_size: u32,
+    /// Per cascade, the mip level whose texel is a foam texel's ([`crate::foam::foam_lod`]).
+    pub foam_lods: Vec4,
 }
 
 impl GpuOceanSpectrumParams {
@@ -110,6 +132,11 @@ impl GpuOceanSpectrumParams {
             spread_blend: p.spreading.spread_blend as f32,
             wind_direction: p.wind_direction as f32,
             short_wave_fade: p.short_wave_fade as f32,
+            tail_wavenumber: finite_or_zero(p.tail_wavenumber()),
+            peak_wavenumber: finite_or_zero(p.peak_wavenumber),
+            peak_phase_speed: finite_or_zero(p.peak_phase_speed()),
+            short_alpha: p.short.alpha as f32,
+            friction_velocity: p.short.friction_velocity as f32,
             seed: sea.settings.seed,
             cascade_count: sea.cascade_count(),
             frequency_table_len: Self::frequency_table_len(sea),
@@ -117,6 +144,20 @@ impl GpuOceanSpectrumParams {
             jonswap_beta: JONSWAP_BETA as f32,
             min_spreading_beta: MIN_BETA as f32,
             turn_to_radians: (std::f64::consts::TAU / TICKS_PER_PERIOD) as f32,
+            capillary_wavenumber: CAPILLARY_WAVENUMBER as f32,
+            capillary_phase_speed: CAPILLARY_PHASE_SPEED as f32,
+            short_wave_onset: SHORT_WAVE_ONSET as f32,
+            foam_size: sea.foam_size,
+            foam_lods: Vec4::from_array(std::array::from_fn(|c| {
+                sea.bands.get(c).map_or(0.0, |band| {
+                    foam_lod(
+                        sea.first_tile(),
+                        sea.foam_size,
+                        band.tile_length,
+                        sea.fft_size(),
+                    ) as f32
+                })
+            })),
         }
     }
 
@@ -128,6 +169,11 @@ impl GpuOceanSpectrumParams {
             .max()
             .unwrap_or(1)
     }
+}
+
+/// `value` as f32, 0 where it is not finite (a calm's infinite peak wavenumber).
+fn finite_or_zero(value: f64) -> f32 {
+    if value.is_finite() { value as f32 } else { 0.0 }
 }
 
 /// Per-step values (`OceanFrame` in `types.wgsl`).
@@ -151,10 +197,10 @@ pub struct GpuOceanFrame {
     pub write_foam: u32,
     /// The cascades updated this step, ascending.
     pub cascade_list: UVec4,
-    /// Per cascade: growth rate × its Δt since its last update.
-    pub foam_growth: Vec4,
-    /// Per cascade: e^{−ζΔt} for its Δt since its last update.
-    pub foam_decay: Vec4,
+    /// e^{−ζΔt} over the foam's step ([`OceanFoamStep`]).
+    pub foam_retain: f32,
+    /// (G/ζ)(1 − e^{−ζΔt}) over the foam's step.
+    pub foam_gain: f32,
 }
 
 impl GpuOceanFrame {
@@ -162,6 +208,7 @@ impl GpuOceanFrame {
     pub fn new(sea: &OceanSea, seconds: f64, plan: &OceanStepPlan) -> Self {
         let settings = &sea.settings;
         let foam = &settings.foam;
+        let foam_step = OceanFoamStep::new(foam, plan.foam_step);
         let mut frame = Self {
             ticks: time_ticks(seconds, sea.loop_period()),
             choppiness: settings.choppiness,
@@ -170,14 +217,12 @@ impl GpuOceanFrame {
             field_count: plan.field_count,
             update_count: plan.cascades.len().min(MAX_CASCADES) as u32,
             write_foam: u32::from(plan.write_foam),
+            foam_retain: foam_step.retain as f32,
+            foam_gain: foam_step.gain as f32,
             ..default()
         };
-        for (slot, &(cascade, delta)) in plan.cascades.iter().take(MAX_CASCADES).enumerate() {
-            let c = cascade as usize % MAX_CASCADES;
-            let dt = delta.abs();
+        for (slot, &(cascade, _)) in plan.cascades.iter().take(MAX_CASCADES).enumerate() {
             frame.cascade_list[slot] = cascade;
-            frame.foam_growth[c] = (f64::from(foam.growth) * dt) as f32;
-            frame.foam_decay[c] = (-f64::from(foam.decay) * dt).exp() as f32;
         }
         frame
     }
@@ -190,6 +235,8 @@ pub struct GpuMipGroup {
     pub levels: u32,
     /// Texels per side of the first level written.
     pub size: u32,
+    /// 1 for a single-layer texture (the foam): layer 0 only; 0 for the cascades' layers.
+    pub single_layer: u32,
 }
 
 /// One stage of the baseline radix-2 FFT (`RadixStage` in `fft_radix2.wgsl`).
@@ -213,6 +260,7 @@ mod tests {
             cascades: vec![(0, 0.5), (2, -0.25)],
             field_count: 4,
             write_foam: true,
+            foam_step: -0.25,
         };
         let frame = GpuOceanFrame::new(&sea, 250.0, &plan);
         assert_eq!(frame.update_count, 2);
@@ -220,10 +268,10 @@ mod tests {
         // A quarter of the default 1000 s loop.
         assert_eq!(frame.ticks, 1 << 30);
         let foam = &sea.settings.foam;
-        assert!((frame.foam_growth[0] - foam.growth * 0.5).abs() < 1e-6);
         // Time running backward still decays foam.
-        assert!((frame.foam_decay[2] - (-foam.decay * 0.25).exp()).abs() < 1e-6);
-        assert_eq!(frame.foam_growth[1], 0.0);
+        assert!((frame.foam_retain - (-foam.decay * 0.25).exp()).abs() < 1e-6);
+        let gain = foam.growth / foam.decay * (1.0 - (-foam.decay * 0.25).exp());
+        assert!((frame.foam_gain - gain).abs() < 1e-5);
         assert_eq!(frame.write_foam, 1);
     }
 
@@ -231,6 +279,10 @@ mod tests {
     fn spectrum_params_follow_the_sea() {
         let sea = OceanSea::default();
         let params = GpuOceanSpectrumParams::from_sea(&sea);
+        assert_eq!(params.foam_size, 256);
+        assert_eq!(params.foam_lods.x, 0.0);
+        assert!((params.foam_lods.y - 6f32.log2()).abs() < 1e-6);
+        assert!((params.foam_lods.z - 40f32.log2()).abs() < 1e-5);
         assert_eq!(params.cascade_count, 3);
         assert_eq!(params.depth, -1.0);
         assert_eq!(params.cascades[3], GpuOceanCascade::default());

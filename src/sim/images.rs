@@ -41,21 +41,23 @@ impl OceanTexturePrecision {
     }
 }
 
-/// The textures the simulation writes every frame, each a 2D array with one layer per cascade,
-/// `fft_size`² texels per layer, a full mip chain, in the format of [`OceanTexturePrecision`];
-/// a texel (x, z) of cascade i covers world position `(x, z) · L_i / N` (repeating). Materials
-/// sample them at `world_xz / L_i` with a linear, repeating sampler.
+/// The textures the simulation writes every frame, with full mip chains, in the format of
+/// [`OceanTexturePrecision`]: `displacement` and `derivatives` are 2D arrays with one layer per
+/// cascade, `fft_size`² texels per layer, a texel (x, z) of cascade i at world position
+/// `(x, z) · L_i / N` (repeating); `foam` has one layer of `foam_size`² texels over the first
+/// cascade's tile L₀ (the summed surface repeats over it). Materials sample them at
+/// `world_xz / L + ½/N` with a linear, repeating sampler.
 ///
 /// | texture | r | g | b | a |
 /// | --- | --- | --- | --- | --- |
 /// | `displacement` | λ D_x (m) | h (m) | λ D_z (m) | λ ∂D_x/∂z |
 /// | `derivatives` | ∂h/∂x | ∂h/∂z | λ ∂D_x/∂x | λ ∂D_z/∂z |
-/// | `foam` | foam coverage, 0..1 | Jacobian J | 0 | 0 |
+/// | `foam` | foam coverage, 0..1 | Jacobian J of the summed cascades | 0 | 0 |
 ///
 /// The surface point above texel x⃗ is `x⃗ + (λD_x, h, λD_z)`; its tangents are
 /// `(1 + λ∂D_x/∂x, ∂h/∂x, λ∂D_x/∂z)` and `(λ∂D_x/∂z, ∂h/∂z, 1 + λ∂D_z/∂z)`.
-/// Replaced (new handles) when the FFT size or the cascade count changes; the format is fixed
-/// when the plugin starts.
+/// Replaced (new handles) when the FFT size, the cascade count or the foam grid changes; the
+/// format is fixed when the plugin starts.
 #[derive(Resource, Clone, Debug, Reflect)]
 #[reflect(Resource)]
 pub struct OceanImages {
@@ -63,10 +65,12 @@ pub struct OceanImages {
     pub displacement: Handle<Image>,
     /// Slopes and displacement derivatives.
     pub derivatives: Handle<Image>,
-    /// Foam coverage and Jacobian.
+    /// Foam coverage and the Jacobian of the drawn surface, one layer over the first tile.
     pub foam: Handle<Image>,
-    /// Texels per side (the FFT size N).
+    /// Texels per side of the cascades (the FFT size N).
     pub fft_size: u32,
+    /// Texels per side of the foam.
+    pub foam_size: u32,
     /// Array layers (cascades).
     pub cascades: u32,
     /// Their format.
@@ -85,6 +89,7 @@ pub fn update_ocean_images(
 ) {
     let n = sea.fft_size();
     let cascades = sea.cascade_count();
+    let foam_size = sea.foam_size;
     // The render world's pipelines were built for the precision chosen at startup: keep it.
     let format = match &images {
         Some(existing) => {
@@ -101,17 +106,19 @@ pub fn update_ocean_images(
     };
     if images
         .as_ref()
-        .is_some_and(|i| i.fft_size == n && i.cascades == cascades)
+        .is_some_and(|i| i.fft_size == n && i.cascades == cascades && i.foam_size == foam_size)
     {
         return;
     }
     let anisotropy = limits.map_or(ANISOTROPY, |l| l.anisotropy);
-    let mut image = |label| assets.add(simulation_image(n, cascades, format, anisotropy, label));
+    let mut image =
+        |size, layers, label| assets.add(simulation_image(size, layers, format, anisotropy, label));
     commands.insert_resource(OceanImages {
-        displacement: image("ocean_displacement"),
-        derivatives: image("ocean_derivatives"),
-        foam: image("ocean_foam"),
+        displacement: image(n, cascades, "ocean_displacement"),
+        derivatives: image(n, cascades, "ocean_derivatives"),
+        foam: image(foam_size, 1, "ocean_foam"),
         fft_size: n,
+        foam_size,
         cascades,
         format,
     });

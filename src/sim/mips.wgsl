@@ -10,8 +10,8 @@
 // coverage. Three levels per dispatch read every level but every third once only, and need a
 // third of the dependent dispatches of one level per dispatch.
 //
-// Only the cascades this step updated (`frame.cascade_list`, workgroup z indexes it); the pass
-// skips the foam texture's dispatches on steps that do not write it.
+// Only the cascades this step updated (`frame.cascade_list`, workgroup z indexes it), or layer 0
+// of the single-layer foam texture (`mip_group.single_layer`), dispatched by the foam pass.
 
 #import bevy_ocean::bindings::{frame, mip_group, mip_source, mip_level_a, mip_level_b, mip_level_c}
 
@@ -32,10 +32,17 @@ fn main(
     @builtin(workgroup_id) group: vec3<u32>,
 ) {
     // Workgroup-uniform: the whole workgroup leaves, no barrier is skipped by part of it.
-    if group.z >= frame.update_count {
-        return;
+    var layer = 0;
+    if mip_group.single_layer != 0u {
+        if group.z > 0u {
+            return;
+        }
+    } else {
+        if group.z >= frame.update_count {
+            return;
+        }
+        layer = i32(frame.cascade_list[group.z]);
     }
-    let layer = i32(frame.cascade_list[group.z]);
     let size = mip_group.size;
 
     // Level s.

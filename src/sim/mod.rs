@@ -11,8 +11,10 @@
 //! 2. `fft.wgsl`, `fft_rows`: the evolved spectrum with exact phases, packed into four complex
 //!    fields and transformed along x, one workgroup per row (evolution fused into the load);
 //! 3. `fft.wgsl`, `fft_columns`: the transform along z, one workgroup per column;
-//! 4. `assemble.wgsl`: the output textures, the Jacobian and the foam update;
-//! 5. `mips.wgsl`: three mip levels of one texture per dispatch.
+//! 4. `assemble.wgsl`: the displacement and derivatives textures;
+//! 5. `mips.wgsl`: three mip levels of one texture per dispatch;
+//! 6. `foam.wgsl`: the Jacobian of the summed cascades on the foam grid over the first tile,
+//!    the foam update ([`crate::foam`] is its CPU mirror), and the foam's mips.
 //!
 //! Shared WGSL lives in import libraries: `types.wgsl` (structs, constants), `bindings.wgsl`
 //! (every resource at its index of the binding map, `bindings.rs`), `spectrum.wgsl`,
@@ -75,6 +77,19 @@ pub struct OceanClock {
     pub delta: f64,
 }
 
+/// What advances [`OceanClock`].
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Default)]
+pub enum OceanClockSource {
+    /// Bevy's `Time` times `time_scale`, every frame (the default). Bevy's virtual clock caps
+    /// one step at its `max_delta` (250 ms by default).
+    #[default]
+    Time,
+    /// The app sets `OceanClock::seconds` and `delta` itself (tools that step time by hand,
+    /// such as the bake: any step, exactly).
+    Manual,
+}
+
 /// When the GPU simulation runs.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
 #[reflect(Resource, Default)]
@@ -131,7 +146,7 @@ pub struct OceanFrameStats {
     /// Packed complex fields transformed per updated cascade (1 to 4).
     pub fields: u32,
     /// Output textures written (with their mips): displacement, derivatives, and foam while
-    /// foam is on.
+    /// foam is on (the foam pass ran).
     pub textures: u32,
 }
 
@@ -187,12 +202,14 @@ impl Plugin for OceanSimulationPlugin {
         embedded_asset!(app, "fft_radix2.wgsl");
         embedded_asset!(app, "assemble.wgsl");
         embedded_asset!(app, "mips.wgsl");
+        embedded_asset!(app, "foam.wgsl");
 
         app.init_resource::<OceanClock>()
             .init_resource::<OceanDemand>()
             .register_type::<OceanUpdatePolicy>()
             .register_type::<OceanDemand>()
             .register_type::<OceanClock>()
+            .register_type::<OceanClockSource>()
             .register_type::<OceanImages>()
             .register_type::<OceanTexturePrecision>()
             .register_type::<OceanDeviceLimits>()
@@ -325,8 +342,17 @@ fn device_capabilities(
     }
 }
 
-/// Advances the simulated time by the frame's delta times the time scale.
-pub fn advance_ocean_clock(time: Res<Time>, sea: Res<OceanSea>, mut clock: ResMut<OceanClock>) {
+/// Advances the simulated time by the frame's delta times the time scale (unless the clock is
+/// [`OceanClockSource::Manual`]).
+pub fn advance_ocean_clock(
+    time: Res<Time>,
+    sea: Res<OceanSea>,
+    source: Option<Res<OceanClockSource>>,
+    mut clock: ResMut<OceanClock>,
+) {
+    if source.is_some_and(|s| *s == OceanClockSource::Manual) {
+        return;
+    }
     let delta = time.delta_secs_f64() * f64::from(sea.settings.time_scale);
     clock.delta = delta;
     clock.seconds += delta;

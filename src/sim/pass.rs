@@ -17,6 +17,8 @@ pub enum OceanPass {
     Assemble,
     /// `mips.wgsl`: the mip chains of the output textures.
     Mips,
+    /// `foam.wgsl`: foam from the Jacobian of the summed cascades, and its mips.
+    Foam,
     /// `fft_radix2.wgsl`, `evolve`: the baseline FFT's evolution.
     Radix2Evolve,
     /// `fft_radix2.wgsl`, `butterfly`: one stage of the baseline FFT (the pass records all).
@@ -25,26 +27,34 @@ pub enum OceanPass {
 
 impl OceanPass {
     /// Every pass.
-    pub const ALL: [Self; 7] = [
+    pub const ALL: [Self; 8] = [
         Self::InitialSpectrum,
         Self::FftRows,
         Self::FftColumns,
         Self::Assemble,
         Self::Mips,
+        Self::Foam,
         Self::Radix2Evolve,
         Self::Radix2Butterfly,
     ];
 
-    /// The passes of a step with the Stockham FFT, in order (the initial spectrum aside).
-    pub const STOCKHAM_STEP: [Self; 4] =
-        [Self::FftRows, Self::FftColumns, Self::Assemble, Self::Mips];
+    /// The passes of a step with the Stockham FFT, in order (the initial spectrum aside; foam
+    /// while it is on).
+    pub const STOCKHAM_STEP: [Self; 5] = [
+        Self::FftRows,
+        Self::FftColumns,
+        Self::Assemble,
+        Self::Mips,
+        Self::Foam,
+    ];
 
     /// The passes of a step with the baseline radix-2 FFT, in order.
-    pub const RADIX2_STEP: [Self; 4] = [
+    pub const RADIX2_STEP: [Self; 5] = [
         Self::Radix2Evolve,
         Self::Radix2Butterfly,
         Self::Assemble,
         Self::Mips,
+        Self::Foam,
     ];
 
     /// Its short name: `fft_rows`, `mips`, … (bench columns, logs).
@@ -55,6 +65,7 @@ impl OceanPass {
             Self::FftColumns => "fft_columns",
             Self::Assemble => "assemble",
             Self::Mips => "mips",
+            Self::Foam => "foam",
             Self::Radix2Evolve => "fft_radix2_evolve",
             Self::Radix2Butterfly => "fft_radix2_stages",
         }
@@ -68,6 +79,7 @@ impl OceanPass {
             Self::FftColumns => "ocean/fft_columns",
             Self::Assemble => "ocean/assemble",
             Self::Mips => "ocean/mips",
+            Self::Foam => "ocean/foam",
             Self::Radix2Evolve => "ocean/fft_radix2_evolve",
             Self::Radix2Butterfly => "ocean/fft_radix2_stages",
         }
@@ -81,6 +93,7 @@ impl OceanPass {
             Self::FftColumns => ("fft.wgsl", "fft_columns"),
             Self::Assemble => ("assemble.wgsl", "main"),
             Self::Mips => ("mips.wgsl", "main"),
+            Self::Foam => ("foam.wgsl", "main"),
             Self::Radix2Evolve => ("fft_radix2.wgsl", "evolve"),
             Self::Radix2Butterfly => ("fft_radix2.wgsl", "butterfly"),
         }
@@ -94,16 +107,16 @@ impl OceanPass {
             Self::FftRows | Self::FftColumns => {
                 &[Params, Frame, H0, FrequencyIndex, Twiddles, Fields]
             }
-            Self::Assemble => &[
+            Self::Assemble => &[Frame, Fields, Displacement, Derivatives],
+            Self::Mips => &[MipSource, MipLevelA, MipLevelB, MipLevelC, Frame, MipGroup],
+            Self::Foam => &[
                 Params,
                 Frame,
-                Fields,
                 FoamState,
-                Displacement,
-                Derivatives,
                 Foam,
+                SampledDisplacement,
+                SampledDerivatives,
             ],
-            Self::Mips => &[MipSource, MipLevelA, MipLevelB, MipLevelC, Frame, MipGroup],
             Self::Radix2Evolve | Self::Radix2Butterfly => &[
                 Params,
                 Frame,
@@ -130,7 +143,7 @@ impl OceanPass {
     }
 
     /// The passes of a step with `algorithm`, in order (the initial spectrum aside).
-    pub const fn step(algorithm: OceanFftAlgorithm) -> [Self; 4] {
+    pub const fn step(algorithm: OceanFftAlgorithm) -> [Self; 5] {
         match algorithm {
             OceanFftAlgorithm::Stockham => Self::STOCKHAM_STEP,
             OceanFftAlgorithm::Radix2Baseline => Self::RADIX2_STEP,

@@ -51,6 +51,7 @@ struct StepPipelines<'a> {
     fft: [&'a ComputePipeline; 2],
     assemble: &'a ComputePipeline,
     mips: &'a ComputePipeline,
+    foam: &'a ComputePipeline,
 }
 
 /// Initial spectrum (when planned), the FFT, assembly and mips: one compute pass each, in this
@@ -89,12 +90,13 @@ pub fn ocean_simulation(
         [OceanPass::FftRows, OceanPass::FftColumns]
     };
     let pipeline = |pass| cache.get_compute_pipeline(ids.id(pass));
-    let (Some(initial_spectrum), Some(fft0), Some(fft1), Some(assemble), Some(mips)) = (
+    let (Some(initial_spectrum), Some(fft0), Some(fft1), Some(assemble), Some(mips), Some(foam)) = (
         pipeline(OceanPass::InitialSpectrum),
         pipeline(fft_passes[0]),
         pipeline(fft_passes[1]),
         pipeline(OceanPass::Assemble),
         pipeline(OceanPass::Mips),
+        pipeline(OceanPass::Foam),
     ) else {
         return;
     };
@@ -103,6 +105,7 @@ pub fn ocean_simulation(
         fft: [fft0, fft1],
         assemble,
         mips,
+        foam,
     };
 
     let n = buffers.fft_size;
@@ -149,20 +152,28 @@ pub fn ocean_simulation(
             });
         }
         if updated > 0 {
-            record_step(&mut stage, &pipelines, radix2, &plan, &bind_groups, n);
+            record_step(
+                &mut stage,
+                &pipelines,
+                radix2,
+                &plan,
+                &bind_groups,
+                [n, buffers.foam_size],
+            );
         }
     }
     step_span.end(encoder);
 }
 
-/// The FFT, assembly and mips passes of the updated cascades.
+/// The FFT, assembly and mips passes of the updated cascades, then the foam of the summed
+/// surface; `[n, foam_size]` are the cascades' and the foam's texels per side.
 fn record_step(
     stage: &mut Stage,
     pipelines: &StepPipelines,
     radix2: Option<(&[u32], &[BindGroup; 2])>,
     plan: &OceanStepPlan,
     bind_groups: &OceanBindGroups,
-    n: u32,
+    [n, foam_size]: [u32; 2],
 ) {
     let updated = plan.cascades.len() as u32;
     let fields = plan.field_count;
@@ -204,15 +215,28 @@ fn record_step(
     });
     stage(OceanPass::Mips, &mut |pass| {
         pass.set_pipeline(pipelines.mips);
-        // Group-major: the three textures' dispatches of one group do not depend on each
-        // other; the foam texture's are skipped on steps that do not write it.
-        let textures = if plan.write_foam { 3 } else { 2 };
+        // Group-major: the two textures' dispatches of one group do not depend on each other.
         for group in &bind_groups.mips {
-            let groups = group.size.div_ceil(TEXEL_WORKGROUP_SIZE);
-            for bind_group in &group.textures[..textures] {
-                pass.set_bind_group(0, bind_group, &[]);
+            for texture in group {
+                let groups = texture.size.div_ceil(TEXEL_WORKGROUP_SIZE);
+                pass.set_bind_group(0, &texture.bind_group, &[]);
                 pass.dispatch_workgroups(groups, groups, updated);
             }
         }
     });
+    if plan.write_foam {
+        // After the mips: the foam samples every cascade at its foam texel's level.
+        stage(OceanPass::Foam, &mut |pass| {
+            let groups = foam_size.div_ceil(TEXEL_WORKGROUP_SIZE);
+            pass.set_pipeline(pipelines.foam);
+            pass.set_bind_group(0, &bind_groups.foam, &[]);
+            pass.dispatch_workgroups(groups, groups, 1);
+            pass.set_pipeline(pipelines.mips);
+            for group in &bind_groups.foam_mips {
+                let groups = group.size.div_ceil(TEXEL_WORKGROUP_SIZE);
+                pass.set_bind_group(0, &group.bind_group, &[]);
+                pass.dispatch_workgroups(groups, groups, 1);
+            }
+        });
+    }
 }

@@ -88,6 +88,7 @@ impl FromWorld for OceanPipelines {
                 load_embedded_asset!(world, "assemble.wgsl"),
             ),
             ("mips.wgsl", load_embedded_asset!(world, "mips.wgsl")),
+            ("foam.wgsl", load_embedded_asset!(world, "foam.wgsl")),
         ];
         Self {
             layouts,
@@ -218,6 +219,7 @@ mod tests {
             "fft_radix2.wgsl" => include_str!("fft_radix2.wgsl"),
             "assemble.wgsl" => include_str!("assemble.wgsl"),
             "mips.wgsl" => include_str!("mips.wgsl"),
+            "foam.wgsl" => include_str!("foam.wgsl"),
             other => panic!("no source for {other}"),
         }
     }

@@ -35,6 +35,9 @@ pub struct OceanStepState {
     pub cascade_times: [Option<f64>; MAX_CASCADES],
     /// The foam texture may hold foam: turning foam off then clears it once.
     pub foam_written: bool,
+    /// The simulated time of the foam's last update, s (`None`: not since the spectrum
+    /// changed): its next step spans the time since.
+    pub foam_time: Option<f64>,
 }
 
 /// What runs this frame.
@@ -46,8 +49,11 @@ pub struct OceanStepPlan {
     pub cascades: Vec<(u32, f64)>,
     /// Packed complex fields transformed per updated cascade.
     pub field_count: u32,
-    /// The foam texture and its mips are written (foam on, or the one step that clears it).
+    /// The foam pass runs (foam on, or the one step that clears it): the foam texture and its
+    /// mips are written.
     pub write_foam: bool,
+    /// The foam's time step: the simulated time since its last update, capped (s).
+    pub foam_step: f64,
 }
 
 impl OceanStepPlan {
@@ -112,12 +118,22 @@ pub fn plan_step(state: &mut OceanStepState, input: OceanStepInput) -> OceanStep
             (c as u32, elapsed.clamp(-cap, cap))
         })
         .collect();
+    let write_foam = !cascades.is_empty() && (foam.enabled || clear_foam);
+    let mut foam_step = 0.0;
     if !cascades.is_empty() {
         state.foam_written = foam.enabled;
     }
+    if write_foam {
+        foam_step = state
+            .foam_time
+            .map_or(input.delta, |last| now - last)
+            .clamp(-cap, cap);
+        state.foam_time = Some(now);
+    }
     OceanStepPlan {
         initial_spectrum,
-        write_foam: !cascades.is_empty() && (foam.enabled || clear_foam),
+        write_foam,
+        foam_step,
         field_count: input.sea.packed_field_count,
         cascades,
     }
@@ -231,6 +247,8 @@ mod tests {
         let plan = plan_step(&mut state, input(&sea, 1.5));
         assert!(!plan.initial_spectrum);
         assert_eq!(plan.cascades, [(0, 0.5), (1, 0.5), (2, 0.5)]);
+        // Foam steps from its own last update.
+        assert_eq!(plan.foam_step, 0.5);
     }
 
     #[test]
@@ -274,6 +292,7 @@ mod tests {
         let plan = plan_step(&mut state, input(&sea, 1e6));
         let cap = MAX_FOAM_STEP_DECAYS / f64::from(sea.settings.foam.decay);
         assert!(plan.cascades.iter().all(|&(_, dt)| dt == cap));
+        assert_eq!(plan.foam_step, cap);
     }
 
     #[test]

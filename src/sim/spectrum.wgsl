@@ -117,20 +117,55 @@ fn spreading(omega: f32, theta: f32, p: OceanSpectrumParams) -> f32 {
     return (1.0 - b) / TAU + b * donelan_banner_with_beta(beta, theta, p.min_spreading_beta);
 }
 
-// Ψ(k⃗), m⁴.
+// Elfouhaily's short-wave curvature B_h(k) at phase speed c (src/spectrum/capillary.rs).
+fn short_wave_curvature(k: f32, c: f32, p: OceanSpectrumParams) -> f32 {
+    if !(p.peak_wavenumber > 0.0) || !(c > 0.0) || p.short_alpha == 0.0 {
+        return 0.0;
+    }
+    let onset = p.short_wave_onset * p.peak_wavenumber / k;
+    let capillary = k / p.capillary_wavenumber - 1.0;
+    return 0.5 * p.short_alpha * (p.capillary_phase_speed / c)
+        * exp(-1.25 * onset * onset) * exp(-0.25 * capillary * capillary);
+}
+
+// Elfouhaily's spreading [1 + b Δ cos 2θ] / 2π of a short wave of phase speed c.
+fn short_wave_spreading(theta: f32, c: f32, p: OceanSpectrumParams) -> f32 {
+    var delta = 0.0;
+    if c > 0.0 && p.peak_phase_speed > 0.0 {
+        let long = min(pow(c / p.peak_phase_speed, 2.5), 1e3);
+        let short = (p.friction_velocity / p.capillary_phase_speed)
+            * min(pow(p.capillary_phase_speed / c, 2.5), 1e3);
+        delta = tanh(0.17328679513998632 + 4.0 * long + 0.13 * short);
+    }
+    return (1.0 + clamp(p.spread_blend, 0.0, 1.0) * delta * cos(2.0 * theta)) / TAU;
+}
+
+// Ψ(k⃗), m⁴: JONSWAP gravity waves with their tail faded at κk_p and Donelan–Banner spreading,
+// plus Elfouhaily's short waves with their own spreading, both times TMA, over k, faded.
 fn directional_spectrum(k: vec2<f32>, p: OceanSpectrumParams) -> f32 {
     let k_len = length(k);
     if !(k_len > 0.0) {
         return 0.0;
     }
     let omega = dispersion(k_len, p);
-    let s = jonswap(omega, p) * tma_attenuation(omega, p);
-    if s == 0.0 {
+    if !(omega > 0.0) {
         return 0.0;
     }
+    let tma = tma_attenuation(omega, p);
     let theta = atan2(k.y, k.x) - p.wind_direction;
+    var psi = 0.0;
+    if p.tail_wavenumber > 0.0 {
+        let x = k_len / p.tail_wavenumber;
+        let gravity = jonswap(omega, p) * dispersion_derivative(k_len, p) * exp(-x * x);
+        psi = gravity * spreading(omega, theta, p);
+    }
+    let c = omega / k_len;
+    let short = short_wave_curvature(k_len, c, p) / (k_len * k_len * k_len);
+    if short > 0.0 {
+        psi += short * short_wave_spreading(theta, c, p);
+    }
     let fade = exp(-(k_len * p.short_wave_fade) * (k_len * p.short_wave_fade));
-    return s * spreading(omega, theta, p) * dispersion_derivative(k_len, p) / k_len * fade;
+    return psi * tma / k_len * fade;
 }
 
 // Chris Wellons' lowbias32, as src/spectrum/noise.rs.

@@ -37,6 +37,16 @@ struct OceanSpectrumParams {
     wind_direction: f32,
     // m
     short_wave_fade: f32,
+    // κk_p, where the JONSWAP tail fades, rad/m (0: a calm)
+    tail_wavenumber: f32,
+    // k_p, rad/m (0: a calm)
+    peak_wavenumber: f32,
+    // c_p, m/s
+    peak_phase_speed: f32,
+    // Elfouhaily's α_m
+    short_alpha: f32,
+    // u*, m/s
+    friction_velocity: f32,
     seed: u32,
     cascade_count: u32,
     // entries per cascade of the frequency-index table
@@ -47,6 +57,14 @@ struct OceanSpectrumParams {
     min_spreading_beta: f32,
     // radians per phase tick, 2π / 2³²
     turn_to_radians: f32,
+    // Constants of src/spectrum/capillary.rs: k_m, c_m, the short waves' onset in k_p.
+    capillary_wavenumber: f32,
+    capillary_phase_speed: f32,
+    short_wave_onset: f32,
+    // texels per side of the foam grid over the first tile
+    foam_size: u32,
+    // per cascade, the mip level whose texel is a foam texel's
+    foam_lods: vec4<f32>,
 }
 
 // Per-step values.
@@ -66,10 +84,10 @@ struct OceanFrame {
     write_foam: u32,
     // the cascades updated this step, ascending
     cascade_list: vec4<u32>,
-    // per cascade: growth rate × its Δt since its last update
-    foam_growth: vec4<f32>,
-    // per cascade: e^{−ζ Δt}
-    foam_decay: vec4<f32>,
+    // e^{−ζ Δt} over the foam's step
+    foam_retain: f32,
+    // (G/ζ)(1 − e^{−ζ Δt}), per unit of threshold − J
+    foam_gain: f32,
 }
 
 // One dispatch of the mips pass (`GpuMipGroup`).
@@ -78,6 +96,8 @@ struct MipGroup {
     levels: u32,
     // texels per side of the first level written
     size: u32,
+    // 1: a single-layer texture (the foam), layer 0 only; 0: the updated cascades' layers
+    single_layer: u32,
 }
 
 // One entry of the baseline FFT's butterfly table (src/fft.rs `butterfly_table`).

@@ -2,7 +2,12 @@
 //!
 //! Takes the physical sea state (gravity, depth, wind, fetch, γ, swell, spread) and produces:
 //! - the directional wavenumber spectrum Ψ(k⃗) (m⁴), normalised so that `∫ Ψ d²k = m0`, the
-//!   height variance: `Ψ(k⃗) = S_TMA(ω) D(ω, θ) (dω/dk) / k · e^{-k²l²}` with ω = ω(|k⃗|);
+//!   height variance: with ω = ω(|k⃗|), c = ω/k and the TMA factor Φ,
+//!   `Ψ(k⃗) = Φ [S_J(ω) (dω/dk) e^{−(k/κk_p)²} D_DB(ω, θ) + k⁻³ B_h(k) D_E(k, θ)] / k · e^{-k²l²}`:
+//!   the JONSWAP gravity waves of the energy-consistent fetch law ([`jonswap`]) with
+//!   Donelan–Banner spreading, and Elfouhaily's short and capillary waves ([`capillary`]);
+//! - a breaker limit in shallow water: H_s never exceeds [`BREAKER_INDEX`] times the depth
+//!   (the spectrum is scaled down; Nelson 1994, H_s/d ≤ 0.55 over a flat bottom);
 //! - each cascade's disjoint wavenumber band ([`cascade_bands`]);
 //! - the initial amplitudes h₀(k⃗) of one cascade ([`initial_spectrum`]) with
 //!   `E|h₀|² = Ψ Δk² / 2` (design-notes §1: the design's factors give 4× the variance);
@@ -14,6 +19,7 @@
 //! References: Tessendorf, *Simulating Ocean Water* (2004); Horvath, *Empirical directional wave
 //! spectra for computer graphics* (DigiPro 2015).
 
+pub mod capillary;
 pub mod dispersion;
 pub mod jonswap;
 pub mod noise;
@@ -25,6 +31,7 @@ use std::f64::consts::TAU;
 use bevy::math::DVec2;
 use rustfft::num_complex::Complex64;
 
+pub use capillary::ShortWaveParams;
 pub use dispersion::{DispersionParams, dispersion, dispersion_derivative};
 pub use jonswap::{JonswapParams, jonswap, tma_attenuation};
 pub use noise::gaussian_pair;
@@ -43,6 +50,104 @@ pub struct SpectrumParams {
     pub wind_direction: f64,
     /// Short-wave fade length l, m (Tessendorf's `e^{-k²l²}`); 0 keeps every short wave.
     pub short_wave_fade: f64,
+    /// The short and capillary waves.
+    pub short: ShortWaveParams,
+    /// Wavenumber of the peak, k_p with ω(k_p) = ω_p, rad/m (infinite for a calm).
+    pub peak_wavenumber: f64,
+}
+
+/// The largest significant wave height over a flat bottom, in units of the depth (Nelson 1994:
+/// H_s/d saturates near 0.55 in a surf zone; individual waves break at H/d ≈ 0.78, McCowan).
+pub const BREAKER_INDEX: f64 = 0.55;
+
+impl SpectrumParams {
+    /// The spectrum of these parts, with the peak wavenumber solved from the dispersion and
+    /// the energy scaled down to the breaker limit ([`BREAKER_INDEX`]) in shallow water.
+    pub fn new(
+        dispersion: DispersionParams,
+        jonswap: JonswapParams,
+        spreading: SpreadingParams,
+        wind_direction: f64,
+        short_wave_fade: f64,
+        short: ShortWaveParams,
+    ) -> Self {
+        let peak_wavenumber = wavenumber(jonswap.peak_omega, &dispersion);
+        let unlimited = Self {
+            dispersion,
+            jonswap,
+            spreading,
+            wind_direction,
+            short_wave_fade,
+            short,
+            peak_wavenumber,
+        };
+        let limit = BREAKER_INDEX * dispersion.depth;
+        let wave_height = significant_wave_height(total_variance(&unlimited));
+        if limit.is_finite() && wave_height > limit {
+            unlimited.scaled((limit / wave_height).powi(2))
+        } else {
+            unlimited
+        }
+    }
+
+    /// The same spectrum with its energy (m₀ and every moment) times `factor`.
+    pub fn scaled(mut self, factor: f64) -> Self {
+        self.jonswap.alpha *= factor;
+        self.short.alpha *= factor;
+        self
+    }
+
+    /// κk_p, where the JONSWAP tail fades (rad/m).
+    pub fn tail_wavenumber(&self) -> f64 {
+        self.jonswap.tail_fade * self.peak_wavenumber
+    }
+
+    /// Phase speed of the peak c_p = ω_p/k_p, m/s (0 for a calm).
+    pub fn peak_phase_speed(&self) -> f64 {
+        if self.peak_wavenumber.is_finite() && self.peak_wavenumber > 0.0 {
+            self.jonswap.peak_omega / self.peak_wavenumber
+        } else {
+            0.0
+        }
+    }
+
+    /// The one-sided wavenumber spectrum S(k) = ∫ Ψ k dθ (m³), before the fade `e^{-k²l²}`:
+    /// `Φ [S_J(ω) (dω/dk) e^{−(k/κk_p)²} + k⁻³ B_h(k)]`.
+    fn omnidirectional(&self, k: f64) -> (f64, f64) {
+        let omega = dispersion(k, &self.dispersion);
+        if omega <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let tma = tma_attenuation(omega, self.dispersion.depth, self.dispersion.gravity);
+        let gravity = jonswap(omega, &self.jonswap)
+            * dispersion_derivative(k, &self.dispersion)
+            * capillary::tail_fade_factor(k, self.tail_wavenumber());
+        let short =
+            capillary::short_wave_curvature(k, omega / k, self.peak_wavenumber, &self.short)
+                / (k * k * k);
+        (tma * gravity, tma * short)
+    }
+}
+
+/// The wavenumber k with ω(k) = `omega` (bisection in log k), rad/m; infinite for an infinite
+/// ω (a calm), 0 for ω ≤ 0.
+pub fn wavenumber(omega: f64, p: &DispersionParams) -> f64 {
+    if !omega.is_finite() {
+        return f64::INFINITY;
+    }
+    if !(omega > 0.0) {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (1e-12_f64, 1e12_f64);
+    for _ in 0..200 {
+        let mid = (lo * hi).sqrt();
+        if dispersion(mid, p) < omega {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo * hi).sqrt()
 }
 
 /// Tessendorf's small-wave suppression `e^{-k² l²}`.
@@ -56,18 +161,30 @@ pub fn directional_spectrum(k: DVec2, p: &SpectrumParams) -> f64 {
     if !k_len.is_finite() || k_len <= 0.0 {
         return 0.0;
     }
-    let omega = dispersion(k_len, &p.dispersion);
-    let s = jonswap(omega, &p.jonswap)
-        * tma_attenuation(omega, p.dispersion.depth, p.dispersion.gravity);
-    if s == 0.0 {
+    let (gravity, short) = p.omnidirectional(k_len);
+    if gravity == 0.0 && short == 0.0 {
         return 0.0;
     }
+    let omega = dispersion(k_len, &p.dispersion);
     let theta = k.y.atan2(k.x) - p.wind_direction;
-    s * spreading(omega, theta, p.jonswap.peak_omega, &p.spreading)
-        * dispersion_derivative(k_len, &p.dispersion)
-        / k_len
-        * short_wave_fade(k_len, p.short_wave_fade)
+    let mut psi = gravity * spreading(omega, theta, p.jonswap.peak_omega, &p.spreading);
+    if short > 0.0 {
+        psi += short
+            * capillary::short_wave_spreading(
+                theta,
+                omega / k_len,
+                p.peak_phase_speed(),
+                p.short.friction_velocity,
+                p.spreading.spread_blend,
+            );
+    }
+    psi / k_len * short_wave_fade(k_len, p.short_wave_fade)
 }
+
+/// The shortest wave the ocean renders, m: 1 mm, beyond the capillary waves' peak (1.7 cm) far
+/// enough that Cox & Munk's slopes are complete (stopping at 5 mm loses about 1 %). The
+/// material adds the slopes of the waves between the finest cascade and this as roughness.
+pub const SHORTEST_RENDERED_WAVELENGTH: f64 = 0.001;
 
 /// Wavenumber range of [`total_variance`], rad/m: from waves 63 km long to 0.6 mm ripples,
 /// beyond every sea the settings can describe.
@@ -101,12 +218,8 @@ fn band_moment(p: &SpectrumParams, k_min: f64, k_max: f64, power: i32, steps: us
         return 0.0;
     }
     let density = |k: f64| {
-        let omega = dispersion(k, &p.dispersion);
-        jonswap(omega, &p.jonswap)
-            * tma_attenuation(omega, p.dispersion.depth, p.dispersion.gravity)
-            * dispersion_derivative(k, &p.dispersion)
-            * short_wave_fade(k, p.short_wave_fade)
-            * k.powi(power)
+        let (gravity, short) = p.omnidirectional(k);
+        (gravity + short) * short_wave_fade(k, p.short_wave_fade) * k.powi(power)
     };
     integrate_log(density, k_min, k_max, steps)
 }
@@ -299,22 +412,13 @@ pub fn discrete_variance(p: &SpectrumParams, band: &CascadeBand, n: u32) -> f64 
     sum * dk * dk
 }
 
-/// Wavelength of the peak of the wind sea, m (2π/k_p with ω(k_p) = ω_p, by bisection).
+/// Wavelength of the peak of the wind sea, 2π/k_p, m (0 for a calm).
 pub fn peak_wavelength(p: &SpectrumParams) -> f64 {
-    let target = p.jonswap.peak_omega;
-    if !target.is_finite() {
-        return 0.0;
+    if p.peak_wavenumber.is_finite() && p.peak_wavenumber > 0.0 {
+        TAU / p.peak_wavenumber
+    } else {
+        0.0
     }
-    let (mut lo, mut hi) = (1e-9_f64, 1e9_f64);
-    for _ in 0..200 {
-        let mid = (lo * hi).sqrt();
-        if dispersion(mid, &p.dispersion) < target {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    TAU / (lo * hi).sqrt()
 }
 
 /// Peak period of the wind sea, s (2π/ω_p); 0 for a calm.
@@ -333,16 +437,17 @@ mod tests {
 
     pub(crate) fn moderate_sea() -> SpectrumParams {
         let dispersion = DispersionParams::default();
-        SpectrumParams {
+        SpectrumParams::new(
             dispersion,
-            jonswap: JonswapParams::from_wind(10.0, 100_000.0, dispersion.gravity, 3.3),
-            spreading: SpreadingParams {
+            JonswapParams::from_wind(10.0, 100_000.0, dispersion.gravity, Some(3.3)),
+            SpreadingParams {
                 swell: 0.2,
                 spread_blend: 1.0,
             },
-            wind_direction: 0.4,
-            short_wave_fade: 0.01,
-        }
+            0.4,
+            0.01,
+            ShortWaveParams::from_wind(10.0),
+        )
     }
 
     #[test]
@@ -479,7 +584,9 @@ mod tests {
         ] {
             let mut p = moderate_sea();
             p.dispersion.depth = depth;
-            p.jonswap = JonswapParams::from_wind(wind, fetch, 9.81, 3.3);
+            p.jonswap = JonswapParams::from_wind(wind, fetch, 9.81, Some(3.3));
+            p.short = ShortWaveParams::from_wind(wind);
+            p.peak_wavenumber = wavenumber(p.jonswap.peak_omega, &p.dispersion);
             p.short_wave_fade = fade;
             let band = CascadeBand {
                 tile_length: 50.0,
@@ -496,10 +603,102 @@ mod tests {
         }
     }
 
+    /// A fully developed (fetch 10⁷ m) or fetch-limited sea of wind `wind` in deep water, with
+    /// the fetch law's γ and no artistic fade.
+    fn sea_of(wind: f64, fetch: f64, depth: f64) -> SpectrumParams {
+        let dispersion = DispersionParams {
+            depth,
+            ..DispersionParams::default()
+        };
+        SpectrumParams::new(
+            dispersion,
+            JonswapParams::from_wind(wind, fetch, dispersion.gravity, None),
+            SpreadingParams {
+                swell: 0.0,
+                spread_blend: 1.0,
+            },
+            0.0,
+            0.0,
+            ShortWaveParams::from_wind(wind),
+        )
+    }
+
+    /// Cox & Munk's (1954) mean-square slope of a clean sea, both axes.
+    fn cox_munk(wind: f64) -> f64 {
+        0.003 + 5.12e-3 * wind
+    }
+
+    /// Every wave the material renders.
+    const SLOPE_TOP: f64 = TAU / SHORTEST_RENDERED_WAVELENGTH;
+
+    #[test]
+    fn mean_square_slope_follows_cox_munk_within_fifteen_percent() {
+        for fetch in [1e5, 1e7] {
+            for wind in [3.0, 4.0, 5.0, 7.0, 10.0, 12.0, 14.0] {
+                let p = sea_of(wind, fetch, f64::INFINITY);
+                let mss = band_slope_variance(&p, 1e-4, SLOPE_TOP);
+                let ratio = mss / cox_munk(wind);
+                assert!(
+                    (ratio - 1.0).abs() < 0.15,
+                    "U {wind}, F {fetch}: mss {mss:.4}, Cox–Munk {:.4} (×{ratio:.2})",
+                    cox_munk(wind)
+                );
+            }
+        }
+        // Beyond the fitted range it still grows with the wind and stays finite.
+        let mut last = 0.0;
+        for wind in [0.5, 1.0, 2.0, 20.0, 26.0, 40.0, 60.0] {
+            let mss = band_slope_variance(&sea_of(wind, 1e7, f64::INFINITY), 1e-4, SLOPE_TOP);
+            assert!(mss.is_finite() && mss > last, "U {wind}: {mss}");
+            last = mss;
+        }
+    }
+
+    #[test]
+    fn short_waves_add_slope_not_energy() {
+        for wind in [3.0, 10.0, 26.0] {
+            let p = sea_of(wind, 1e7, f64::INFINITY);
+            let mut gravity_only = p;
+            gravity_only.short.alpha = 0.0;
+            let (with, without) = (total_variance(&p), total_variance(&gravity_only));
+            assert!(
+                with / without - 1.0 < 0.01,
+                "U {wind}: m0 +{}",
+                with / without - 1.0
+            );
+            // The variance is the fetch law's (the tail fade's loss is in α).
+            assert!((without / p.jonswap.variance() - 1.0).abs() < 2e-3);
+        }
+    }
+
+    #[test]
+    fn wave_height_never_exceeds_the_breaker_limit_of_the_depth() {
+        for depth in [0.1, 0.3, 1.0, 3.0, 6.0, 10.0, 30.0, 100.0, 1000.0] {
+            for wind in [3.0, 10.0, 26.0, 60.0] {
+                let p = sea_of(wind, 1e6, depth);
+                let hs = significant_wave_height(total_variance(&p));
+                assert!(
+                    hs <= BREAKER_INDEX * depth * (1.0 + 1e-6),
+                    "depth {depth} m, U {wind}: H_s {hs:.3} m"
+                );
+                assert!(hs.is_finite() && hs > 0.0);
+            }
+        }
+        // Deep water and deep enough water are not limited.
+        let deep = sea_of(10.0, 1e7, f64::INFINITY);
+        let deep_hs = significant_wave_height(total_variance(&deep));
+        let hs_at_1000 = significant_wave_height(total_variance(&sea_of(10.0, 1e7, 1000.0)));
+        assert!((hs_at_1000 / deep_hs - 1.0).abs() < 1e-3);
+        // 60 m/s over 0.1 m: 5.5 cm at most.
+        let shallow = sea_of(60.0, 1e6, 0.1);
+        assert!(significant_wave_height(total_variance(&shallow)) <= 0.055 * 1.000_001);
+    }
+
     #[test]
     fn peak_wavelength_and_period() {
         let mut p = moderate_sea();
         p.dispersion.surface_tension_over_density = 0.0;
+        p.peak_wavenumber = wavenumber(p.jonswap.peak_omega, &p.dispersion);
         let lambda = peak_wavelength(&p);
         let expected = TAU * 9.81 / (p.jonswap.peak_omega * p.jonswap.peak_omega);
         assert!((lambda - expected).abs() / expected < 1e-9);

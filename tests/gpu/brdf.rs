@@ -35,7 +35,7 @@ fn wgsl_brdf_matches_the_rust_mirror() {
             Extent3d {
                 width: SIZE,
                 height: SIZE,
-                depth_or_array_layers: 8,
+                depth_or_array_layers: 12,
             },
         ));
     });
@@ -81,9 +81,15 @@ fn wgsl_brdf_matches_the_rust_mirror() {
                         brdf::smith_g2(n.dot(v), n.dot(l), alpha),
                     ],
                     [sss.x, sss.y, sss.z, brdf::ggx_distribution(n.dot(h), alpha)],
+                    [
+                        brdf::specular_beckmann(n, v, l, roughness, f0),
+                        brdf::beckmann_distribution(n.dot(h), alpha),
+                        brdf::beckmann_g2(n.dot(v), n.dot(l), alpha),
+                        0.0,
+                    ],
                 ];
-                for (half, values) in expected.iter().enumerate() {
-                    let layer = (2 * r + half) as u32;
+                for (part, values) in expected.iter().enumerate() {
+                    let layer = (3 * r + part) as u32;
                     for (c, &want) in values.iter().enumerate() {
                         let got = gpu.get(x, y, layer, c as u32);
                         let error = (got - want).abs() / (want.abs() + 1e-3);

@@ -6,15 +6,16 @@ use std::time::Duration;
 
 use bevy::prelude::*;
 use bevy_ocean::{
+    foam::{CascadeDerivatives, MipChain, summed_jacobian},
     headless::ocean_simulates,
     prelude::*,
-    reference::{Field, ReferenceCascade, ReferenceFields},
+    reference::{Field, ReferenceCascade, ReferenceFields, ReferenceFoam},
     sim::{OceanFrameStats, OceanImages, OceanPass, OceanSimulationStatus, OceanTexturePrecision},
 };
 
 use bevy_ocean_dev::{
-    harness::{GpuApp, GpuAppOptions},
-    metrics::{FIELD_CHANNELS, JACOBIAN_CHANNEL, relative_l2},
+    harness::{GpuApp, GpuAppOptions, TextureData},
+    metrics::{FIELD_CHANNELS, relative_l2},
 };
 
 /// Small but complete: two cascades, swell, finite depth, capillary waves, strong chop.
@@ -86,7 +87,7 @@ pub(crate) fn compare_with_reference(
     let mut worst: f64 = 0.0;
     for (c, fields) in reference.iter().enumerate() {
         let c = c as u32;
-        for channel in FIELD_CHANNELS.iter().chain([&JACOBIAN_CHANNEL]) {
+        for channel in &FIELD_CHANNELS {
             let name = channel.name;
             let error = relative_l2(
                 &readback.channel(channel, c),
@@ -203,8 +204,9 @@ fn zero_choppiness_skips_the_displacement_transforms() {
                     .iter()
                     .all(|&v| v == 0.0)
             );
-            assert!(readback.foam.channel(c, 1).iter().all(|&j| j == 1.0));
         }
+        // The summed surface does not fold either: J = 1 on the whole foam grid.
+        assert!(readback.foam.channel(0, 1).iter().all(|&j| j == 1.0));
         let reference = reference_fields(&settings, readback.time);
         let h = readback.displacement.channel(0, 1);
         let error = relative_l2(&h, reference[0].get(Field::Height));
@@ -407,7 +409,7 @@ fn foam_grows_and_decays_per_second_not_per_frame() {
         app.step(steps);
         let elapsed = app.app.world().resource::<OceanClock>().seconds - start;
         let expected = (-f64::from(decay) * elapsed).exp();
-        let foam = read(&app).foam.channel(1, 0);
+        let foam = read(&app).foam.channel(0, 0);
         for &f in &foam {
             assert!(
                 (f64::from(f) - expected).abs() < 2e-3,
@@ -417,6 +419,111 @@ fn foam_grows_and_decays_per_second_not_per_frame() {
         finals.push(f64::from(foam[0]) / expected);
     }
     assert!((finals[0] - finals[1]).abs() < 5e-3, "{finals:?}");
+}
+
+/// Every cascade's λ∂D_x/∂x, λ∂D_z/∂z, λ∂D_x/∂z as the GPU wrote them, with its mips.
+fn gpu_derivatives(app: &GpuApp, sea: &OceanSea) -> Vec<CascadeDerivatives> {
+    let images = app.app.world().resource::<OceanImages>().clone();
+    let n = sea.fft_size();
+    let levels = n.ilog2() + 1;
+    let read_all = |handle| -> Vec<TextureData> {
+        (0..levels)
+            .map(|mip| app.read_texture_mip(handle, mip))
+            .collect()
+    };
+    let (derivatives, displacement) = (
+        read_all(&images.derivatives),
+        read_all(&images.displacement),
+    );
+    sea.bands
+        .iter()
+        .enumerate()
+        .map(|(c, band)| {
+            let levels = derivatives
+                .iter()
+                .zip(&displacement)
+                .map(|(d, x)| {
+                    let (xx, zz, xz) = (
+                        d.channel(c as u32, 2),
+                        d.channel(c as u32, 3),
+                        x.channel(c as u32, 3),
+                    );
+                    (0..xx.len())
+                        .map(|at| [f64::from(xx[at]), f64::from(zz[at]), f64::from(xz[at])])
+                        .collect()
+                })
+                .collect();
+            CascadeDerivatives {
+                tile: band.tile_length,
+                chain: MipChain { levels, n },
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn foam_follows_the_jacobian_of_the_summed_cascades() {
+    // Enough wind and chop that the summed surface compresses below the threshold in places.
+    let mut settings = test_settings();
+    settings.foam.threshold = 0.95;
+    let sea = OceanSea::new(&settings);
+    let fps = 30.0;
+    let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / fps));
+    let mut reference = ReferenceFoam::new(&sea);
+    // The CPU mirror starts from no foam at the GPU's first step after the spectrum.
+    let start = app.app.world().resource::<OceanClock>().seconds;
+    reference.step(start, 1.0 / fps);
+    for _ in 0..20 {
+        app.step(1);
+        let time = app.app.world().resource::<OceanClock>().seconds;
+        reference.step(time, 1.0 / fps);
+    }
+    let readback = read(&app);
+    let (size, layers) = (readback.foam.width, readback.foam.layers);
+    assert_eq!((size, layers), (sea.foam_size, 1));
+    // The foam pass against its CPU mirror on the GPU's own textures: the same arithmetic.
+    let mirrored = summed_jacobian(&gpu_derivatives(&app, &sea), sea.first_tile(), size);
+    let gpu_jacobian = readback.foam.channel(0, 1);
+    let worst = mirrored
+        .iter()
+        .zip(&gpu_jacobian)
+        .map(|(a, &b)| (a - f64::from(b)).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-5,
+        "J of the summed cascades: {worst:.2e} from the CPU mirror"
+    );
+    // Against the f64 reference of the whole pipeline (fields, mips, sampling, foam ODE).
+    let reference_jacobian = summed_jacobian(
+        &reference.derivatives(readback.time),
+        sea.first_tile(),
+        size,
+    );
+    let excess: Vec<f64> = reference_jacobian.iter().map(|j| j - 1.0).collect();
+    let gpu_excess: Vec<f32> = gpu_jacobian.iter().map(|j| j - 1.0).collect();
+    let error = relative_l2(&gpu_excess, &excess);
+    assert!(
+        error < 1e-4,
+        "J − 1 against the reference: relative L2 {error:.2e}"
+    );
+    let coverage = readback.foam.channel(0, 0);
+    let foamy = coverage.iter().filter(|&&f| f > 0.0).count();
+    assert!(
+        foamy > 0 && foamy < coverage.len(),
+        "{foamy} of {} texels foam",
+        coverage.len()
+    );
+    let rms = (coverage
+        .iter()
+        .zip(&reference.coverage)
+        .map(|(&g, r)| (f64::from(g) - r).powi(2))
+        .sum::<f64>()
+        / coverage.len() as f64)
+        .sqrt();
+    assert!(
+        rms < 1e-3,
+        "foam coverage against the reference: RMS {rms:.2e}"
+    );
 }
 
 #[test]
@@ -666,9 +773,7 @@ fn field_sets_compute_only_their_fields_and_foam_off_clears_once() {
     app.step(1);
     assert_eq!((stats(&app).fields, stats(&app).textures), (1, 3));
     let cleared = read(&app);
-    for c in 0..2 {
-        assert!(cleared.foam.channel(c, 0).iter().all(|&f| f == 0.0));
-    }
+    assert!(cleared.foam.channel(0, 0).iter().all(|&f| f == 0.0));
     app.step(1);
     assert_eq!((stats(&app).fields, stats(&app).textures), (1, 2));
     // Back on without growth: no old foam comes back (the state was cleared too).

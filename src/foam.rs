@@ -1,0 +1,274 @@
+//! Foam from the folding of the drawn surface, in plain Rust: the foam grid, the Jacobian of the
+//! summed cascades on it, the per-second foam update, and a CPU mirror of the GPU's foam pass
+//! (`sim/foam.wgsl`) for tests and calibration.
+//!
+//! Takes every cascade's displacement derivatives (λ∂D_x/∂x, λ∂D_z/∂z, λ∂D_x/∂z, with their box
+//! mip chains) and produces the foam coverage on one grid over the first cascade's tile:
+//!
+//! - The cascades' tiles divide the first tile ([`crate::settings::OceanSettings::cascades`]),
+//!   so the summed surface repeats over it and one grid holds its foam. The grid has
+//!   [`foam_grid_size`] texels per side, as near [`FOAM_TEXEL`] metres each as a power of two
+//!   allows.
+//! - At each foam texel, each cascade is sampled (trilinear, from its box mips, by hand so the
+//!   CPU mirror is exact) at the level whose texel is the foam texel's size ([`foam_lod`]):
+//!   waves shorter than a foam texel are averaged out. The Jacobian of the sum is
+//!   `J = (1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)²`: folding is a property of the drawn surface (one
+//!   cascade alone rarely folds; design-notes §5).
+//! - Coverage f obeys `df/dt = −ζ f + G max(0, T − J)`, integrated exactly for a constant J over
+//!   each step ([`OceanFoamStep`]), clamped to [0, 1]: the same at any frame rate.
+//!
+//! Calibration (README, *The measured ocean*): with T = 0.78, G = 16/s, ζ = 0.1/s the whitecap
+//! fraction (area with coverage above ½) of a fully developed sea is within a factor of two of
+//! Monahan & O'Muircheartaigh (1980) at 10, 15, 20 and 26 m/s on the default cascades; one
+//! 30 fps step adds at most 0.2 to a texel's coverage (foam needs about half a second of
+//! compression to show).
+
+use crate::settings::OceanFoamSettings;
+
+/// The foam texel the calibration was made for, m: the default first tile (500 m) over 256.
+pub const FOAM_TEXEL: f64 = 500.0 / 256.0;
+/// Smallest foam grid.
+pub const MIN_FOAM_SIZE: u32 = 64;
+/// Largest foam grid.
+pub const MAX_FOAM_SIZE: u32 = 1024;
+/// Foam coverage above which a texel counts as whitecap (the whitecap fraction's threshold).
+pub const WHITECAP_COVERAGE: f64 = 0.5;
+
+/// Texels per side of the foam grid over a first tile of `first_tile` metres: the power of two
+/// nearest (in log) to `first_tile / FOAM_TEXEL`, in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
+pub fn foam_grid_size(first_tile: f64) -> u32 {
+    if !(first_tile > 0.0) || !first_tile.is_finite() {
+        return MIN_FOAM_SIZE;
+    }
+    let exponent = (first_tile / FOAM_TEXEL).log2().round().clamp(
+        f64::from(MIN_FOAM_SIZE.ilog2()),
+        f64::from(MAX_FOAM_SIZE.ilog2()),
+    );
+    1 << exponent as u32
+}
+
+/// The mip level of a cascade (tile `tile`, N texels) whose texel is a foam texel (first tile
+/// `first_tile` over `foam_size`): log₂ of the ratio of the two texels, at least 0 (a cascade
+/// coarser than the foam grid is magnified).
+pub fn foam_lod(first_tile: f64, foam_size: u32, tile: f64, n: u32) -> f64 {
+    ((first_tile / f64::from(foam_size)) / (tile / f64::from(n)))
+        .log2()
+        .max(0.0)
+}
+
+/// One step of the foam ODE for a constant Jacobian: `f ← retain · f + gain · max(0, T − J)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OceanFoamStep {
+    /// e^{−ζΔt}.
+    pub retain: f64,
+    /// (G/ζ)(1 − e^{−ζΔt}), or G Δt for ζ = 0, 1/(unit of J).
+    pub gain: f64,
+}
+
+impl OceanFoamStep {
+    /// The step of `foam` over `dt` seconds (its magnitude: time running backward still decays
+    /// foam).
+    pub fn new(foam: &OceanFoamSettings, dt: f64) -> Self {
+        let dt = dt.abs();
+        let (growth, decay) = (f64::from(foam.growth), f64::from(foam.decay));
+        let retain = (-decay * dt).exp();
+        let gain = if decay * dt > 1e-9 {
+            growth / decay * (1.0 - retain)
+        } else {
+            growth * dt
+        };
+        Self { retain, gain }
+    }
+
+    /// The coverage after the step from `coverage` under Jacobian `jacobian` and threshold
+    /// `threshold`, in [0, 1].
+    pub fn update(&self, coverage: f64, jacobian: f64, threshold: f64) -> f64 {
+        (coverage * self.retain + self.gain * (threshold - jacobian).max(0.0)).clamp(0.0, 1.0)
+    }
+}
+
+/// The box mip chain of a periodic N×N field of `C` channels: level l is N/2^l per side, each
+/// texel the mean of the 2×2 below it (as `mips.wgsl` builds them).
+#[derive(Clone, Debug)]
+pub struct MipChain<const C: usize> {
+    /// Levels, finest first, row-major.
+    pub levels: Vec<Vec<[f64; C]>>,
+    /// N.
+    pub n: u32,
+}
+
+impl<const C: usize> MipChain<C> {
+    /// The chain of `field` (row-major, N×N, N a power of two).
+    pub fn new(field: Vec<[f64; C]>, n: u32) -> Self {
+        let mut levels = vec![field];
+        let mut size = n as usize;
+        while size > 1 {
+            let below = levels.last().expect("level 0 exists");
+            let half = size / 2;
+            let mut level = vec![[0.0; C]; half * half];
+            for y in 0..half {
+                for x in 0..half {
+                    let (a, b) = (
+                        &below[2 * y * size + 2 * x..],
+                        &below[(2 * y + 1) * size + 2 * x..],
+                    );
+                    let out = &mut level[y * half + x];
+                    for c in 0..C {
+                        out[c] = 0.25 * (a[0][c] + a[1][c] + b[0][c] + b[1][c]);
+                    }
+                }
+            }
+            levels.push(level);
+            size = half;
+        }
+        Self { levels, n }
+    }
+
+    /// Bilinear sample of level `level` at texture coordinate `uv` (repeating), as
+    /// `bilinear` in `foam.wgsl` does it.
+    pub fn bilinear(&self, uv: [f64; 2], level: usize) -> [f64; C] {
+        let level = level.min(self.levels.len() - 1);
+        let size = (self.n as usize >> level).max(1);
+        let texels = &self.levels[level];
+        let px = uv[0].rem_euclid(1.0) * size as f64 - 0.5;
+        let py = uv[1].rem_euclid(1.0) * size as f64 - 0.5;
+        let (bx, by) = (px.floor(), py.floor());
+        let (fx, fy) = (px - bx, py - by);
+        let x0 = ((bx as i64).rem_euclid(size as i64)) as usize;
+        let y0 = ((by as i64).rem_euclid(size as i64)) as usize;
+        let (x1, y1) = ((x0 + 1) % size, (y0 + 1) % size);
+        let (a, b) = (&texels[y0 * size + x0], &texels[y0 * size + x1]);
+        let (c, d) = (&texels[y1 * size + x0], &texels[y1 * size + x1]);
+        let mut out = [0.0; C];
+        for k in 0..C {
+            let top = a[k] + (b[k] - a[k]) * fx;
+            let bottom = c[k] + (d[k] - c[k]) * fx;
+            out[k] = top + (bottom - top) * fy;
+        }
+        out
+    }
+
+    /// Trilinear sample at fractional level `lod` (clamped to the chain).
+    pub fn trilinear(&self, uv: [f64; 2], lod: f64) -> [f64; C] {
+        let top = (self.levels.len() - 1) as f64;
+        let l = lod.clamp(0.0, top);
+        let l0 = l.floor();
+        let w = l - l0;
+        let mut a = self.bilinear(uv, l0 as usize);
+        if w == 0.0 {
+            return a;
+        }
+        let b = self.bilinear(uv, (l0 as usize + 1).min(top as usize));
+        for k in 0..C {
+            a[k] += (b[k] - a[k]) * w;
+        }
+        a
+    }
+}
+
+/// One cascade's displacement derivatives as the foam pass sees them.
+#[derive(Clone, Debug)]
+pub struct CascadeDerivatives {
+    /// Tile side, m.
+    pub tile: f64,
+    /// (λ∂D_x/∂x, λ∂D_z/∂z, λ∂D_x/∂z) per texel, with their mips.
+    pub chain: MipChain<3>,
+}
+
+/// The Jacobian of the summed cascades at every texel of the foam grid (`foam_size` over
+/// `first_tile`), row-major: what `foam.wgsl` computes.
+pub fn summed_jacobian(
+    cascades: &[CascadeDerivatives],
+    first_tile: f64,
+    foam_size: u32,
+) -> Vec<f64> {
+    let size = foam_size as usize;
+    let spacing = first_tile / f64::from(foam_size);
+    let lods: Vec<f64> = cascades
+        .iter()
+        .map(|c| foam_lod(first_tile, foam_size, c.tile, c.chain.n))
+        .collect();
+    let mut jacobian = vec![0.0; size * size];
+    for (at, j) in jacobian.iter_mut().enumerate() {
+        let x = [(at % size) as f64 * spacing, (at / size) as f64 * spacing];
+        let mut sum = [0.0; 3];
+        for (cascade, &lod) in cascades.iter().zip(&lods) {
+            let offset = 0.5 / f64::from(cascade.chain.n);
+            let uv = [x[0] / cascade.tile + offset, x[1] / cascade.tile + offset];
+            let d = cascade.chain.trilinear(uv, lod);
+            for k in 0..3 {
+                sum[k] += d[k];
+            }
+        }
+        let [xx, zz, xz] = sum;
+        *j = (1.0 + xx) * (1.0 + zz) - xz * xz;
+    }
+    jacobian
+}
+
+/// Fraction of the texels whose coverage exceeds [`WHITECAP_COVERAGE`].
+pub fn whitecap_fraction(coverage: &[f64]) -> f64 {
+    if coverage.is_empty() {
+        return 0.0;
+    }
+    coverage.iter().filter(|&&f| f > WHITECAP_COVERAGE).count() as f64 / coverage.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grid_is_near_two_metres_a_texel() {
+        assert_eq!(foam_grid_size(500.0), 256);
+        assert_eq!(foam_grid_size(1800.0), 1024);
+        assert_eq!(foam_grid_size(120.0), 64);
+        assert_eq!(foam_grid_size(1e5), MAX_FOAM_SIZE);
+        assert_eq!(foam_grid_size(f64::NAN), MIN_FOAM_SIZE);
+        // Cascade 0 of the default sea at level 0, cascade 1 (a sixth of the tile) at log₂ 6.
+        assert_eq!(foam_lod(500.0, 256, 500.0, 256), 0.0);
+        assert!((foam_lod(500.0, 256, 500.0 / 6.0, 256) - 6f64.log2()).abs() < 1e-12);
+        assert_eq!(foam_lod(500.0, 256, 500.0, 64), 0.0);
+    }
+
+    #[test]
+    fn foam_steps_are_the_same_at_any_frame_rate() {
+        let foam = OceanFoamSettings::default();
+        let threshold = f64::from(foam.threshold);
+        // One simulated second under a constant J, at 30, 60 and 144 steps.
+        let run = |steps: u32| {
+            let step = OceanFoamStep::new(&foam, 1.0 / f64::from(steps));
+            (0..steps).fold(0.0, |f, _| step.update(f, threshold - 0.05, threshold))
+        };
+        let (a, b, c) = (run(30), run(60), run(144));
+        assert!(
+            (a - b).abs() < 1e-12 && (b - c).abs() < 1e-12,
+            "{a} {b} {c}"
+        );
+        // Growth that does not saturate in one step: a 30 fps step at J = T − 0.1 adds 0.05.
+        let one = OceanFoamStep::new(&foam, 1.0 / 30.0).update(0.0, threshold - 0.1, threshold);
+        assert!(one > 0.0 && one < 0.1, "{one}");
+        // Decay alone is e^{−ζt}.
+        let decay = OceanFoamStep::new(&foam, 2.0);
+        assert!((decay.update(0.5, 2.0, threshold) - 0.5 * (-0.2f64).exp()).abs() < 1e-8);
+        // No decay: plain growth.
+        let frozen = OceanFoamSettings { decay: 0.0, ..foam };
+        let step = OceanFoamStep::new(&frozen, 0.1);
+        assert!((step.gain - f64::from(frozen.growth) * 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn trilinear_sampling_of_box_mips() {
+        let n = 8;
+        // A periodic ramp in x: level 0 texel i holds i.
+        let field: Vec<[f64; 1]> = (0..n * n).map(|at| [f64::from(at % n)]).collect();
+        let chain = MipChain::new(field, n);
+        assert_eq!(chain.levels.len(), 4);
+        assert_eq!(chain.levels[1][0], [0.5]);
+        // Texel centres are at (i + ½)/size.
+        assert!((chain.bilinear([2.5 / 8.0, 0.0], 0)[0] - 2.0).abs() < 1e-12);
+        assert!((chain.bilinear([1.0 / 8.0, 0.5], 1)[0] - 0.5).abs() < 1e-12);
+        let mid = chain.trilinear([2.5 / 8.0, 0.0], 0.5)[0];
+        assert!((mid - 0.5 * (2.0 + chain.bilinear([2.5 / 8.0, 0.0], 1)[0])).abs() < 1e-12);
+    }
+}
