@@ -23,7 +23,7 @@
 //! 30 fps step adds at most 0.2 to a texel's coverage (foam needs about half a second of
 //! compression to show).
 
-use crate::settings::OceanFoamSettings;
+use crate::{settings::OceanFoamSettings, spectrum::positive};
 
 /// The foam texel the calibration was made for, m: the default first tile (500 m) over 256.
 pub const FOAM_TEXEL: f64 = 500.0 / 256.0;
@@ -37,7 +37,7 @@ pub const WHITECAP_COVERAGE: f64 = 0.5;
 /// Texels per side of the foam grid over a first tile of `first_tile` metres: the power of two
 /// nearest (in log) to `first_tile / FOAM_TEXEL`, in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
 pub fn foam_grid_size(first_tile: f64) -> u32 {
-    if !(first_tile > 0.0) || !first_tile.is_finite() {
+    if !positive(first_tile) || !first_tile.is_finite() {
         return MIN_FOAM_SIZE;
     }
     let exponent = (first_tile / FOAM_TEXEL).log2().round().clamp(

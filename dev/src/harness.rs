@@ -12,6 +12,9 @@
 //!
 //! Every wgpu validation or out-of-memory error raised while stepping is captured and turns into a
 //! test failure at the next [`GpuApp::step`] (see [`GpuApp::render_errors`]).
+//!
+//! Every app of a process shares one render device ([`shared_render_resources`]): a test binary
+//! creates dozens of apps, and drivers run out of devices when each makes its own.
 
 use std::sync::{Mutex, MutexGuard, Once, OnceLock};
 use std::time::Duration;
@@ -27,8 +30,8 @@ use bevy::{
         error_handler::{RenderErrorHandler, RenderErrorPolicy},
         pipelined_rendering::PipelinedRenderingPlugin,
         render_resource::{PollType, TextureFormat},
-        renderer::{RenderAdapterInfo, RenderDevice},
-        settings::{Backends, RenderCreation, WgpuSettings},
+        renderer::{RenderAdapterInfo, RenderDevice, initialize_renderer},
+        settings::{Backends, RenderCreation, RenderResources, WgpuSettings},
     },
     time::TimeUpdateStrategy,
     window::ExitCondition,
@@ -111,6 +114,30 @@ pub fn chosen_adapter() -> &'static ChosenAdapter {
     }
 }
 
+/// The render device every [`GpuApp`] of the process uses, created on first use on the
+/// [`chosen_adapter`]; waits until the previous app's work and deferred frees are done, so each
+/// app starts from an idle device (the stress test counts live resources).
+pub fn shared_render_resources() -> RenderResources {
+    static SHARED: OnceLock<RenderResources> = OnceLock::new();
+    let resources = SHARED.get_or_init(|| {
+        let adapter = chosen_adapter();
+        let settings = WgpuSettings {
+            backends: Some(Backends::VULKAN),
+            adapter_name: Some(adapter.name.to_lowercase()),
+            ..default()
+        };
+        bevy::tasks::block_on(initialize_renderer(Backends::VULKAN, None, &settings))
+    });
+    resources
+        .0
+        .poll(PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        })
+        .expect("the shared GPU device is lost");
+    resources.clone()
+}
+
 /// One GPU test at a time: lavapipe already uses every core, and parallel devices only thrash.
 pub fn gpu_lock() -> MutexGuard<'static, ()> {
     static LOCK: Mutex<()> = Mutex::new(());
@@ -155,14 +182,7 @@ impl GpuApp {
     /// Builds a headless app; `setup` runs after the default plugins are added and before the
     /// app is finished, so it may add plugins.
     pub fn with_options(options: GpuAppOptions, setup: impl FnOnce(&mut App)) -> Self {
-        let adapter = chosen_adapter();
         let lock = gpu_lock();
-
-        let wgpu_settings = WgpuSettings {
-            backends: Some(Backends::VULKAN),
-            adapter_name: Some(adapter.name.to_lowercase()),
-            ..default()
-        };
         let plugins = DefaultPlugins
             .set(WindowPlugin {
                 primary_window: None,
@@ -171,7 +191,10 @@ impl GpuApp {
                 ..default()
             })
             .set(RenderPlugin {
-                render_creation: RenderCreation::Automatic(Box::new(wgpu_settings)),
+                // Every app of the process renders with one device: drivers do not free a
+                // device for good when an app drops it (an NVIDIA driver found no GPU after
+                // about 19 apps of one test binary, each with its own instance and device).
+                render_creation: RenderCreation::Manual(shared_render_resources()),
                 // Pipelines are ready on the frame that queues them: no waiting loops in tests.
                 synchronous_pipeline_compilation: true,
                 ..default()

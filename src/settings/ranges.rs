@@ -386,6 +386,12 @@ pub const HEADROOM: OceanRange = OceanRange::linear("headroom", "headroom", (0.1
 /// `settle`.
 pub const SETTLE: OceanRange = OceanRange::linear("settle", "settle", (0.0, 60.0), 2.0, "s");
 
+// OceanWaveQuerySettings.
+
+/// `cpu_share` of the wave queries' background thread.
+pub const QUERY_CPU_SHARE: OceanRange =
+    OceanRange::log("cpu_share", "CPU share", (0.01, 1.0), 0.06, "");
+
 // OceanEguiState.
 
 /// `sky_brightness` of the panel: the luminance of a loaded sky image's value 1.
@@ -449,6 +455,7 @@ mod tests {
             HEADROOM,
             SETTLE,
             SKY_BRIGHTNESS,
+            QUERY_CPU_SHARE,
             DEBUG_SCALE,
             DEBUG_OFFSET,
         ]) {

@@ -217,7 +217,10 @@ impl Plugin for OceanSimulationPlugin {
                 PostUpdate,
                 (advance_ocean_clock, images::update_ocean_images)
                     .chain()
-                    .in_set(OceanSystems::Simulate),
+                    .in_set(OceanSystems::Simulate)
+                    // New images reach the render world in the frame that creates them (no
+                    // frame drawn with textures missing on the GPU).
+                    .before(bevy::asset::AssetEventSystems),
             );
 
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {

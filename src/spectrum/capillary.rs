@@ -14,7 +14,7 @@
 //! - u* = √C_D U₁₀ with Wu's (1982) drag coefficient C_D = (0.8 + 0.065 U₁₀)·10⁻³, capped at
 //!   2.5·10⁻³ (Powell et al. 2003).
 //! - The spreading is Elfouhaily's: `[1 + b Δ(k) cos 2θ]/2π`, Δ = tanh(ln2/4 + 4 (c/c_p)^2.5
-//!   + 0.13 (u*/c_m)(c_m/c)^2.5), b the spread blend. It gives an upwind/crosswind slope ratio
+//!   \+ 0.13 (u*/c_m)(c_m/c)^2.5), b the spread blend. It gives an upwind/crosswind slope ratio
 //!   near Cox & Munk's 1.4 (Donelan–Banner's limit gives 1.06).
 //! - The JONSWAP saturation tail (B = α/2 for ever) is faded by `exp(−(k/κk_p)²)`, κ =
 //!   max(20, exp(2M/α)), M = 0.020: the tail may add slope variance M ≈ (α/2) ln κ, as
@@ -25,6 +25,8 @@
 //! 14 m/s.
 
 use std::f64::consts::{LN_2, TAU};
+
+use super::positive;
 
 /// k_m of Elfouhaily's short-wave spectrum: the gravity–capillary minimum of the phase speed,
 /// rad/m.
@@ -73,7 +75,7 @@ pub fn friction_velocity(wind_speed: f64) -> f64 {
 
 /// Elfouhaily's α_m(u*), clamped at 0 (negative below u* = c_m/e).
 pub fn capillary_alpha(friction_velocity: f64) -> f64 {
-    if !(friction_velocity > 0.0) {
+    if !positive(friction_velocity) {
         return 0.0;
     }
     let log = (friction_velocity / CAPILLARY_PHASE_SPEED).ln();
@@ -87,7 +89,7 @@ pub fn capillary_alpha(friction_velocity: f64) -> f64 {
 
 /// κ of the JONSWAP tail's fade for a Phillips constant α: max(20, exp(2M/α)).
 pub fn tail_fade(alpha: f64) -> f64 {
-    if !(alpha > 0.0) {
+    if !positive(alpha) {
         return MIN_TAIL_FADE;
     }
     (2.0 * TAIL_SLOPE_VARIANCE / alpha)
@@ -98,7 +100,7 @@ pub fn tail_fade(alpha: f64) -> f64 {
 
 /// The tail's fade `exp(−(k/κk_p)²)`.
 pub fn tail_fade_factor(k: f64, tail_wavenumber: f64) -> f64 {
-    if !(tail_wavenumber > 0.0) || !tail_wavenumber.is_finite() {
+    if !positive(tail_wavenumber) || !tail_wavenumber.is_finite() {
         return 0.0;
     }
     let x = k / tail_wavenumber;
@@ -113,7 +115,7 @@ pub fn short_wave_curvature(
     peak_wavenumber: f64,
     p: &ShortWaveParams,
 ) -> f64 {
-    if !(k > 0.0) || !(phase_speed > 0.0) || !peak_wavenumber.is_finite() || p.alpha == 0.0 {
+    if !positive(k) || !positive(phase_speed) || !peak_wavenumber.is_finite() || p.alpha == 0.0 {
         return 0.0;
     }
     let onset = SHORT_WAVE_ONSET * peak_wavenumber / k;
@@ -144,7 +146,7 @@ pub fn short_wave_anisotropy(
     peak_phase_speed: f64,
     friction_velocity: f64,
 ) -> f64 {
-    if !(phase_speed > 0.0) || !(peak_phase_speed > 0.0) {
+    if !positive(phase_speed) || !positive(peak_phase_speed) {
         return 0.0;
     }
     let long = (phase_speed / peak_phase_speed).powf(2.5).min(1e3);

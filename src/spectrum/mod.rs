@@ -129,13 +129,19 @@ impl SpectrumParams {
     }
 }
 
+/// Whether `x` is a positive number (false for NaN): the guard of every law below against
+/// degenerate input.
+pub(crate) fn positive(x: f64) -> bool {
+    x > 0.0
+}
+
 /// The wavenumber k with ω(k) = `omega` (bisection in log k), rad/m; infinite for an infinite
 /// ω (a calm), 0 for ω ≤ 0.
 pub fn wavenumber(omega: f64, p: &DispersionParams) -> f64 {
     if !omega.is_finite() {
         return f64::INFINITY;
     }
-    if !(omega > 0.0) {
+    if !positive(omega) {
         return 0.0;
     }
     let (mut lo, mut hi) = (1e-12_f64, 1e12_f64);

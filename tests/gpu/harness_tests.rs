@@ -67,6 +67,29 @@ fn render_world_uses_the_chosen_adapter() {
     );
 }
 
+/// Many apps in one process, one after another, all render: they share one device instead of
+/// each creating its own (an NVIDIA driver ran out of devices after about 19 of them).
+#[test]
+fn many_apps_in_one_process_share_one_device() {
+    let first = GpuApp::new(|_| {});
+    let device = first
+        .render_world()
+        .resource::<bevy::render::renderer::RenderDevice>()
+        .wgpu_device()
+        .clone();
+    drop(first);
+    for i in 0..25 {
+        let mut app = GpuApp::new(|_| {});
+        app.step(1);
+        let same = app
+            .render_world()
+            .resource::<bevy::render::renderer::RenderDevice>()
+            .wgpu_device()
+            == &device;
+        assert!(same, "app {i} has a device of its own");
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Compute: a pattern written into every layer of two storage texture arrays.
 
