@@ -303,6 +303,39 @@ impl OceanWaveQuery {
         self.cached_time = Some(time);
     }
 
+    /// [`prepare`](Self::prepare) inside a task of Bevy's `AsyncComputeTaskPool`: each cascade
+    /// is another task of that pool, awaited. Not the compute pool, which runs the systems: a
+    /// system sampling [`OceanWaves`] blocks its thread until this evaluation is done, and a scope
+    /// or tasks on the compute pool could then wait for that very thread (a scope runs other
+    /// tasks, systems among them, while it waits): the windowed demo froze both ways on a 2-core
+    /// machine, where the compute pool has one thread.
+    async fn prepare_in_task(&mut self, time: f64) {
+        if self.cached_time == Some(time) {
+            return;
+        }
+        let period = self.period;
+        if self.cascades.len() > 1 {
+            let pool = AsyncComputeTaskPool::get_or_init(TaskPool::default);
+            let tasks: Vec<_> = std::mem::take(&mut self.cascades)
+                .into_iter()
+                .map(|mut cascade| {
+                    pool.spawn(async move {
+                        cascade.evaluate(time, period);
+                        cascade
+                    })
+                })
+                .collect();
+            for task in tasks {
+                self.cascades.push(task.await);
+            }
+        } else {
+            for cascade in &mut self.cascades {
+                cascade.evaluate(time, period);
+            }
+        }
+        self.cached_time = Some(time);
+    }
+
     /// The water above each of `points` (world x, z in m) at `time` (s).
     pub fn sample_many(&mut self, points: &[DVec2], time: f64) -> Vec<OceanWaterSample> {
         self.prepare(time);
@@ -380,10 +413,11 @@ impl OceanWaveQuery {
 /// advances.
 ///
 /// Costs nothing until sampled. Once an app samples, every new clock time is evaluated in the
-/// background (Bevy's `AsyncComputeTaskPool`, one task per cascade on the compute pool) while
-/// the frame renders, so the next frame's samples find their fields ready and cost only the
-/// bilinear lookups and Newton steps (BENCHMARKS.md). An app that stops sampling stops the
-/// background work after one frame. The initial spectrum is rebuilt only after a settings change.
+/// background (one task per cascade on Bevy's `AsyncComputeTaskPool`, never on the compute pool
+/// that runs the systems, one of which may be waiting for them) while the frame renders, so the
+/// next frame's samples find their fields ready and cost only the bilinear lookups and Newton
+/// steps (BENCHMARKS.md). An app that stops sampling stops the background work after one frame.
+/// The initial spectrum is rebuilt only after a settings change.
 #[derive(Resource)]
 pub struct OceanWaves {
     settings: OceanSettings,
@@ -475,7 +509,7 @@ impl OceanWaves {
         self.state = WavesState::Pending(
             AsyncComputeTaskPool::get_or_init(TaskPool::default).spawn(async move {
                 let mut query = query.unwrap_or_else(|| Box::new(OceanWaveQuery::new(&settings)));
-                query.prepare(time);
+                query.prepare_in_task(time).await;
                 query
             }),
         );
