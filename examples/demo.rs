@@ -2,9 +2,11 @@
 //! live panel of `OceanEguiPlugin` over every parameter, with a scene window for the time of
 //! day, bloom, tonemapping, fog and exposure.
 //!
-//! `cargo run --release --example demo` opens a window. Camera: left drag orbits, right or
-//! middle drag pans, the wheel or a pinch zooms; keys: arrows or A/D/W/S orbit, Q/E zoom,
-//! I/J/K/L pan; Esc quits; F1 hides the panel.
+//! `cargo run --release --example demo [-- --size 1280x720]` opens a window ("bevy_ocean demo",
+//! 1280×720 logical pixels unless `--size` says otherwise; resizable, and it may be minimised).
+//! Camera: left drag orbits, right or middle drag pans, the wheel or a pinch zooms; keys: arrows
+//! or A/D/W/S orbit, Q/E zoom, I/J/K/L pan; Esc quits; F1 hides the panel. `scripts/test-window`
+//! drives this window under Xvfb as a person would.
 //!
 //! `cargo run --release --example demo -- --frames 120 --screenshot demo.png [--size 1280x720]
 //! [--preset storm] [--sky atmosphere|gradient|PATH] [--quality low|medium|high|ultra]
@@ -44,7 +46,7 @@ pub struct Options {
     pub frames: Option<u32>,
     /// Where the headless run writes its last frame (PNG).
     pub screenshot: Option<PathBuf>,
-    /// Size of the headless image, pixels.
+    /// Size of the window (logical pixels) or of the headless image (pixels).
     pub size: UVec2,
     /// A preset to start from (one of `PRESETS`).
     pub preset: Option<String>,
@@ -210,6 +212,8 @@ pub fn build_app(options: &Options) -> App {
         app.add_plugins(DefaultPlugins.set(WindowPlugin {
             primary_window: Some(Window {
                 title: "bevy_ocean demo".into(),
+                // Logical pixels (Bevy scales them by the monitor's scale factor).
+                resolution: options.size.into(),
                 ..default()
             }),
             ..default()
