@@ -1,4 +1,5 @@
 #![warn(missing_docs)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 //! # bevy_ocean
 //!
 //! A real-time, physically based ocean for Bevy.
