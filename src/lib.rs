@@ -1,3 +1,4 @@
+#![cfg_attr(docsrs, feature(doc_cfg))]
 //! # bevy_ocean
 //!
 //! A real-time, physically based ocean for Bevy.
