@@ -187,6 +187,20 @@ pub enum OceanPassTiming {
     Step,
 }
 
+/// How many times the simulation step is recorded per frame: 1 (the default) for a game. A
+/// render-world resource for benchmarks: K identical steps back to back inside the step's span
+/// keep the GPU busy between two timestamps, so the span / K is the time of one step measured
+/// without per-pass queries or a load to hold the clocks. Values are clamped to [1, 1000].
+/// [`OceanFrameStats`] then counts the passes and dispatches of all K.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OceanStepRepeat(pub u32);
+
+impl Default for OceanStepRepeat {
+    fn default() -> Self {
+        Self(1)
+    }
+}
+
 /// Runs the wave simulation on the GPU. Added by [`crate::OceanPlugin`] (after
 /// [`crate::sea::OceanSeaPlugin`], whose [`OceanSea`] it simulates).
 pub struct OceanSimulationPlugin;

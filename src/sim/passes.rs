@@ -12,7 +12,7 @@ use bevy::{
 };
 
 use super::{
-    OceanFrameStats, OceanPassTiming,
+    OceanFrameStats, OceanPassTiming, OceanStepRepeat,
     bind_groups::OceanBindGroups,
     buffers::OceanBuffers,
     gpu_types::TEXEL_WORKGROUP_SIZE,
@@ -70,6 +70,7 @@ pub fn ocean_simulation(
     bind_groups: Option<Res<OceanBindGroups>>,
     cache: Res<PipelineCache>,
     timing: Option<Res<OceanPassTiming>>,
+    repeat: Option<Res<OceanStepRepeat>>,
     mut stats: ResMut<OceanFrameStats>,
 ) {
     *stats = OceanFrameStats::default();
@@ -151,7 +152,9 @@ pub fn ocean_simulation(
                 pass.dispatch_workgroups(texel_groups, texel_groups, buffers.cascades);
             });
         }
-        if updated > 0 {
+        // Benchmarks record K identical steps (`OceanStepRepeat`); a game records one.
+        let repeat = repeat.map_or(1, |r| r.0.clamp(1, 1000));
+        for _ in 0..if updated > 0 { repeat } else { 0 } {
             record_step(
                 &mut stage,
                 &pipelines,
