@@ -10,7 +10,7 @@
 use bevy::prelude::*;
 
 use crate::{
-    fft::{FFT_SIZES, workgroup_size, workgroup_storage_bytes},
+    fft::{FFT_SIZES, OceanFftKernel},
     settings::MAX_CASCADES,
 };
 
@@ -66,11 +66,13 @@ impl OceanDeviceCapabilities {
         u64::from(n) * u64::from(n) * MAX_CASCADES as u64 * 4 * 8
     }
 
-    /// Whether the FFT kernel of size `n` and its field buffer fit this device.
+    /// Whether the FFT kernel of size `n` (at its leanest: one field through workgroup memory
+    /// at a time) and its field buffer fit this device.
     pub fn fits(&self, n: u32) -> bool {
         let fields = Self::fields_bytes(n);
-        workgroup_storage_bytes(n) <= self.workgroup_storage_bytes
-            && workgroup_size(n) <= self.invocations_per_workgroup
+        let kernel = OceanFftKernel::new(n, 4, self.workgroup_storage_bytes);
+        kernel.storage_bytes() <= self.workgroup_storage_bytes
+            && kernel.workgroup_size() <= self.invocations_per_workgroup
             && fields <= self.storage_binding_bytes
             && fields <= self.buffer_bytes
     }
@@ -148,7 +150,7 @@ mod tests {
     #[test]
     fn smaller_limits_lower_the_largest_size() {
         let small_memory = OceanDeviceCapabilities {
-            workgroup_storage_bytes: 4 << 10,
+            workgroup_storage_bytes: 3 << 10,
             ..webgpu_defaults()
         };
         assert_eq!(small_memory.max_fft_size(), Ok(256));
@@ -180,7 +182,8 @@ mod tests {
                 ..webgpu_defaults()
             },
             OceanDeviceCapabilities {
-                workgroup_storage_bytes: workgroup_storage_bytes(MIN_FFT_SIZE) - 1,
+                workgroup_storage_bytes: OceanFftKernel::new(MIN_FFT_SIZE, 1, 0).storage_bytes()
+                    - 1,
                 ..webgpu_defaults()
             },
         ];

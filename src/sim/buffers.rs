@@ -46,9 +46,10 @@ pub struct OceanBuffers {
     pub h0: Buffer,
     /// Frequency index per squared radius per cascade, u32.
     pub frequency_index: Buffer,
-    /// Twiddles e^{+2πi m/N}, `vec2<f32>`, m < N/2.
+    /// Twiddles e^{+2πi m/N}, `vec2<f32>`, m < N.
     pub twiddles: Buffer,
-    /// Packed complex fields, `vec2<f32>` per texel per field per cascade.
+    /// Packed complex fields, `vec2<f32>` per texel per field per cascade (the Stockham
+    /// kernel's texel-interleaved layout, or the baseline's field-major one).
     pub fields: Buffer,
     /// Foam coverage, f32 per foam texel.
     pub foam_state: Buffer,

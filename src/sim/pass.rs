@@ -11,9 +11,9 @@ pub enum OceanPass {
     InitialSpectrum,
     /// `fft.wgsl`, `fft_rows`: the evolved spectrum transformed along x.
     FftRows,
-    /// `fft.wgsl`, `fft_columns`: the transform along z.
+    /// `fft.wgsl`, `fft_columns`: the transform along z, and the output textures' level 0.
     FftColumns,
-    /// `assemble.wgsl`: the output textures, the Jacobian and foam.
+    /// `assemble.wgsl`: the output textures from the baseline FFT's fields.
     Assemble,
     /// `mips.wgsl`: the mip chains of the output textures.
     Mips,
@@ -39,14 +39,8 @@ impl OceanPass {
     ];
 
     /// The passes of a step with the Stockham FFT, in order (the initial spectrum aside; foam
-    /// while it is on).
-    pub const STOCKHAM_STEP: [Self; 5] = [
-        Self::FftRows,
-        Self::FftColumns,
-        Self::Assemble,
-        Self::Mips,
-        Self::Foam,
-    ];
+    /// while it is on). Its column pass writes the textures: no assembly pass.
+    pub const STOCKHAM_STEP: [Self; 4] = [Self::FftRows, Self::FftColumns, Self::Mips, Self::Foam];
 
     /// The passes of a step with the baseline radix-2 FFT, in order.
     pub const RADIX2_STEP: [Self; 5] = [
@@ -104,9 +98,18 @@ impl OceanPass {
         use OceanBinding::*;
         match self {
             Self::InitialSpectrum => &[Params, H0],
-            Self::FftRows | Self::FftColumns => {
-                &[Params, Frame, H0, FrequencyIndex, Twiddles, Fields]
-            }
+            // One layout and bind group for both: the rows read the spectrum, the columns
+            // write the textures.
+            Self::FftRows | Self::FftColumns => &[
+                Params,
+                Frame,
+                H0,
+                FrequencyIndex,
+                Twiddles,
+                Fields,
+                Displacement,
+                Derivatives,
+            ],
             Self::Assemble => &[Frame, Fields, Displacement, Derivatives],
             Self::Mips => &[MipSource, MipLevelA, MipLevelB, MipLevelC, Frame, MipGroup],
             Self::Foam => &[
@@ -143,11 +146,17 @@ impl OceanPass {
     }
 
     /// The passes of a step with `algorithm`, in order (the initial spectrum aside).
-    pub const fn step(algorithm: OceanFftAlgorithm) -> [Self; 5] {
+    pub const fn step(algorithm: OceanFftAlgorithm) -> &'static [Self] {
         match algorithm {
-            OceanFftAlgorithm::Stockham => Self::STOCKHAM_STEP,
-            OceanFftAlgorithm::Radix2Baseline => Self::RADIX2_STEP,
+            OceanFftAlgorithm::Stockham => &Self::STOCKHAM_STEP,
+            OceanFftAlgorithm::Radix2Baseline => &Self::RADIX2_STEP,
         }
+    }
+
+    /// Whether its pipeline is specialised per packed field count (the FFT kernel keeps every
+    /// field in registers).
+    pub const fn per_field_count(self) -> bool {
+        matches!(self, Self::FftRows | Self::FftColumns)
     }
 
     /// The pass whose diagnostic span is `render/ocean/<name>`, if any.

@@ -11,6 +11,8 @@ use bevy::{
     },
 };
 
+use crate::fft::lines_per_workgroup;
+
 use super::{
     OceanFrameStats, OceanPassTiming, OceanStepRepeat,
     bind_groups::OceanBindGroups,
@@ -52,10 +54,12 @@ struct StepPipelines<'a> {
     assemble: &'a ComputePipeline,
     mips: &'a ComputePipeline,
     foam: &'a ComputePipeline,
+    /// Lines per workgroup of the FFT passes.
+    fft_lines: u32,
 }
 
-/// Initial spectrum (when planned), the FFT, assembly and mips: one compute pass each, in this
-/// order (wgpu synchronises their storage dependencies). With Bevy's render diagnostics the
+/// Initial spectrum (when planned), the FFT (the baseline's with an assembly pass), mips and
+/// foam: one compute pass each, in this order (wgpu synchronises their storage dependencies). With Bevy's render diagnostics the
 /// whole step is the span `ocean` (timestamps on the encoder) and, with
 /// [`OceanPassTiming::PerPass`], every pass a span inside it, `ocean/<pass>`.
 #[expect(
@@ -90,7 +94,7 @@ pub fn ocean_simulation(
     } else {
         [OceanPass::FftRows, OceanPass::FftColumns]
     };
-    let pipeline = |pass| cache.get_compute_pipeline(ids.id(pass));
+    let pipeline = |pass| cache.get_compute_pipeline(ids.id(pass, plan.field_count));
     let (Some(initial_spectrum), Some(fft0), Some(fft1), Some(assemble), Some(mips), Some(foam)) = (
         pipeline(OceanPass::InitialSpectrum),
         pipeline(fft_passes[0]),
@@ -107,6 +111,7 @@ pub fn ocean_simulation(
         assemble,
         mips,
         foam,
+        fft_lines: lines_per_workgroup(buffers.fft_size),
     };
 
     let n = buffers.fft_size;
@@ -198,24 +203,26 @@ fn record_step(
                     pass.dispatch_workgroups(texel_groups, texel_groups, fields * updated);
                 }
             });
+            // The baseline's fields are assembled into the textures by their own pass.
+            stage(OceanPass::Assemble, &mut |pass| {
+                pass.set_pipeline(pipelines.assemble);
+                pass.set_bind_group(0, &bind_groups.assemble, &[]);
+                pass.dispatch_workgroups(texel_groups, texel_groups, updated);
+            });
         }
         None => {
+            // The column pass writes the textures.
             for (pass_name, pipeline) in
                 [(OceanPass::FftRows, first), (OceanPass::FftColumns, second)]
             {
                 stage(pass_name, &mut |pass| {
                     pass.set_pipeline(pipeline);
                     pass.set_bind_group(0, &bind_groups.fft, &[]);
-                    pass.dispatch_workgroups(n, updated, 1);
+                    pass.dispatch_workgroups(n / pipelines.fft_lines, updated, 1);
                 });
             }
         }
     }
-    stage(OceanPass::Assemble, &mut |pass| {
-        pass.set_pipeline(pipelines.assemble);
-        pass.set_bind_group(0, &bind_groups.assemble, &[]);
-        pass.dispatch_workgroups(texel_groups, texel_groups, updated);
-    });
     stage(OceanPass::Mips, &mut |pass| {
         pass.set_pipeline(pipelines.mips);
         // Group-major: the two textures' dispatches of one group do not depend on each other.

@@ -5,9 +5,12 @@
 use bevy::{
     asset::load_embedded_asset,
     prelude::*,
-    render::render_resource::{
-        BindGroupLayoutDescriptor, CachedComputePipelineId, ComputePipelineDescriptor,
-        PipelineCache, SpecializedComputePipeline, SpecializedComputePipelines,
+    render::{
+        render_resource::{
+            BindGroupLayoutDescriptor, CachedComputePipelineId, ComputePipelineDescriptor,
+            PipelineCache, SpecializedComputePipeline, SpecializedComputePipelines,
+        },
+        renderer::RenderDevice,
     },
     shader::ShaderDefVal,
 };
@@ -17,7 +20,7 @@ use super::{
     pass::OceanPass,
 };
 use crate::{
-    fft::workgroup_size,
+    fft::OceanFftKernel,
     settings::{MAX_CASCADES, OceanFftAlgorithm},
     spectrum::noise::SECOND_UNIFORM_SALT,
 };
@@ -29,6 +32,9 @@ pub struct OceanPipelineKey {
     pub pass: OceanPass,
     /// FFT size N.
     pub fft_size: u32,
+    /// Packed fields, 1..=4, for the passes specialised per field count
+    /// ([`OceanPass::per_field_count`]); 4 for the others.
+    pub fields: u32,
 }
 
 /// Bind group layouts and shaders of the simulation passes.
@@ -37,6 +43,8 @@ pub struct OceanPipelines {
     layouts: Vec<(OceanPass, BindGroupLayoutDescriptor)>,
     shaders: Vec<(&'static str, Handle<Shader>)>,
     precision: OceanTexturePrecision,
+    /// The device's `max_compute_workgroup_storage_size`, bytes (the FFT kernel's layout).
+    workgroup_storage: u32,
 }
 
 impl OceanPipelines {
@@ -63,6 +71,10 @@ impl OceanPipelines {
 impl FromWorld for OceanPipelines {
     fn from_world(world: &mut World) -> Self {
         let precision = *world.resource::<OceanTexturePrecision>();
+        let workgroup_storage = world
+            .resource::<RenderDevice>()
+            .limits()
+            .max_compute_workgroup_storage_size;
         let format = precision.format();
         let layouts = OceanPass::ALL
             .into_iter()
@@ -94,17 +106,28 @@ impl FromWorld for OceanPipelines {
             layouts,
             shaders,
             precision,
+            workgroup_storage,
         }
     }
 }
 
-/// The shader defs of the simulation passes at FFT size `n`: every constant is defined once in
-/// Rust and handed to WGSL here.
-pub fn simulation_shader_defs(n: u32, precision: OceanTexturePrecision) -> Vec<ShaderDefVal> {
+/// The shader defs of the simulation passes for the FFT kernel `fft` (its size N, field count
+/// and layout on the device): every constant is defined once in Rust and handed to WGSL here.
+pub fn simulation_shader_defs(
+    fft: &OceanFftKernel,
+    precision: OceanTexturePrecision,
+) -> Vec<ShaderDefVal> {
+    let n = fft.n;
     let mut defs = vec![
         ShaderDefVal::UInt("FFT_SIZE".into(), n),
         ShaderDefVal::UInt("LOG2_FFT_SIZE".into(), n.ilog2()),
-        ShaderDefVal::UInt("FFT_WORKGROUP_SIZE".into(), workgroup_size(n)),
+        ShaderDefVal::UInt("FFT_FIELDS".into(), fft.fields),
+        ShaderDefVal::UInt("FFT_LINES".into(), fft.lines),
+        ShaderDefVal::UInt("FFT_FIELD_CHUNK".into(), fft.field_chunk),
+        ShaderDefVal::UInt("FFT_INVOCATIONS".into(), fft.workgroup_size()),
+        ShaderDefVal::UInt("FFT_REGISTERS".into(), fft.fields * crate::fft::ELEMENTS),
+        ShaderDefVal::UInt("FFT_SCRATCH".into(), fft.scratch_words()),
+        ShaderDefVal::UInt("FFT_STAGES".into(), fft.radices.len() as u32),
         ShaderDefVal::UInt("MAX_CASCADES".into(), MAX_CASCADES as u32),
         ShaderDefVal::UInt(
             "TEXEL_WORKGROUP_SIZE".into(),
@@ -112,6 +135,12 @@ pub fn simulation_shader_defs(n: u32, precision: OceanTexturePrecision) -> Vec<S
         ),
         ShaderDefVal::UInt("SECOND_UNIFORM_SALT".into(), SECOND_UNIFORM_SALT),
     ];
+    let mut span = 1;
+    for (stage, &radix) in fft.radices.iter().enumerate() {
+        defs.push(ShaderDefVal::UInt(format!("FFT_RADIX_{stage}"), radix));
+        defs.push(ShaderDefVal::UInt(format!("FFT_SPAN_{stage}"), span));
+        span *= radix;
+    }
     defs.extend(OceanBinding::shader_defs());
     if precision == OceanTexturePrecision::Full {
         // `#ifdef` tests presence, not value: the def exists only for full precision.
@@ -129,7 +158,10 @@ impl SpecializedComputePipeline for OceanPipelines {
             label: Some(key.pass.label().into()),
             layout: vec![self.layout(key.pass).clone()],
             shader: self.shader(file).clone(),
-            shader_defs: simulation_shader_defs(key.fft_size, self.precision),
+            shader_defs: simulation_shader_defs(
+                &OceanFftKernel::new(key.fft_size, key.fields, self.workgroup_storage),
+                self.precision,
+            ),
             entry_point: Some(entry_point.into()),
             // Every pass writes its workgroup memory before reading it.
             zero_initialize_workgroup_memory: false,
@@ -138,32 +170,52 @@ impl SpecializedComputePipeline for OceanPipelines {
     }
 }
 
-/// The specialised pipelines for the current FFT size.
+/// The specialised pipelines for the current FFT size: every pass, and the FFT passes for every
+/// packed field count (all compiled up front, so a change of the field set never waits).
 #[derive(Resource, Clone, Debug)]
 pub struct OceanPipelineIds {
     /// FFT size they were specialised for.
     pub fft_size: u32,
-    ids: Vec<(OceanPass, CachedComputePipelineId)>,
+    ids: Vec<(OceanPipelineKey, CachedComputePipelineId)>,
 }
 
 impl OceanPipelineIds {
-    /// The pipeline of `pass`.
-    pub fn id(&self, pass: OceanPass) -> CachedComputePipelineId {
+    /// The keys of every pipeline at size `fft_size`.
+    fn keys(fft_size: u32) -> impl Iterator<Item = OceanPipelineKey> {
+        OceanPass::ALL.into_iter().flat_map(move |pass| {
+            let counts = if pass.per_field_count() { 1..=4 } else { 4..=4 };
+            counts.map(move |fields| OceanPipelineKey {
+                pass,
+                fft_size,
+                fields,
+            })
+        })
+    }
+
+    /// The pipeline of `pass` for `fields` packed fields (ignored by the passes not
+    /// specialised per field count).
+    pub fn id(&self, pass: OceanPass, fields: u32) -> CachedComputePipelineId {
+        let fields = if pass.per_field_count() {
+            fields.clamp(1, 4)
+        } else {
+            4
+        };
         self.ids
             .iter()
-            .find(|(p, _)| *p == pass)
+            .find(|(key, _)| key.pass == pass && key.fields == fields)
             .expect("every pass is specialised")
             .1
     }
 
-    /// The passes of a step with `algorithm`, the initial spectrum included.
-    fn passes(algorithm: OceanFftAlgorithm) -> impl Iterator<Item = OceanPass> {
-        std::iter::once(OceanPass::InitialSpectrum).chain(OceanPass::step(algorithm))
-    }
-
-    /// Whether every pipeline the chosen FFT algorithm uses has compiled.
+    /// Whether every pipeline the chosen FFT algorithm uses has compiled, for every field count.
     pub fn ready(&self, cache: &PipelineCache, algorithm: OceanFftAlgorithm) -> bool {
-        Self::passes(algorithm).all(|pass| cache.get_compute_pipeline(self.id(pass)).is_some())
+        let passes: Vec<OceanPass> = std::iter::once(OceanPass::InitialSpectrum)
+            .chain(OceanPass::step(algorithm).iter().copied())
+            .collect();
+        self.ids
+            .iter()
+            .filter(|(key, _)| passes.contains(&key.pass))
+            .all(|(_, id)| cache.get_compute_pipeline(*id).is_some())
     }
 }
 
@@ -183,12 +235,8 @@ pub fn queue_ocean_pipelines(
     if ids.is_some_and(|ids| ids.fft_size == fft_size) {
         return;
     }
-    let ids = OceanPass::ALL
-        .into_iter()
-        .map(|pass| {
-            let key = OceanPipelineKey { pass, fft_size };
-            (pass, specialized.specialize(&cache, &pipelines, key))
-        })
+    let ids = OceanPipelineIds::keys(fft_size)
+        .map(|key| (key, specialized.specialize(&cache, &pipelines, key)))
         .collect();
     commands.insert_resource(OceanPipelineIds { fft_size, ids });
 }
@@ -224,8 +272,11 @@ mod tests {
         }
     }
 
-    fn defs(n: u32, precision: OceanTexturePrecision) -> HashMap<String, ShaderDefValue> {
-        simulation_shader_defs(n, precision)
+    fn defs(
+        fft: &OceanFftKernel,
+        precision: OceanTexturePrecision,
+    ) -> HashMap<String, ShaderDefValue> {
+        simulation_shader_defs(fft, precision)
             .into_iter()
             .map(|def| match def {
                 ShaderDefVal::Bool(name, value) => (name, ShaderDefValue::Bool(value)),
@@ -236,13 +287,20 @@ mod tests {
     }
 
     /// Every pass's WGSL composes with its libraries and validates with naga, for every FFT
-    /// size and both precisions, and declares its bindings at the binding map's indices: a
+    /// size, field count and workgroup-memory layout and both precisions, and declares its bindings at the binding map's indices: a
     /// shader error fails here in seconds, without a GPU.
     #[test]
     fn every_pass_composes_and_validates_with_naga() {
-        for n in FFT_SIZES {
+        let layouts = FFT_SIZES.into_iter().flat_map(|n| {
+            // Every field count, with WebGPU's default workgroup memory and with more.
+            (1..=4).flat_map(move |fields| {
+                [16 << 10, 48 << 10].map(|storage| OceanFftKernel::new(n, fields, storage))
+            })
+        });
+        for fft in layouts {
+            let n = fft.n;
             for precision in [OceanTexturePrecision::Full, OceanTexturePrecision::Half] {
-                let shader_defs = defs(n, precision);
+                let shader_defs = defs(&fft, precision);
                 let mut composer = Composer::default();
                 for (file, text) in LIBRARIES {
                     composer
