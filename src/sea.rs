@@ -380,6 +380,50 @@ mod tests {
         }
     }
 
+    /// The sea states of BENCHMARKS.md: the default cascades (three 256² tiles) at winds from
+    /// 3 to 26 m/s, fetch-limited (100 km) and fully developed, against Kahma–Calkoen /
+    /// Pierson–Moskowitz and Cox–Munk. Printed as Markdown (`--nocapture`); the tolerances are
+    /// those of the spectrum's own tests (10 % on H_s, 15 % on the slopes within Cox–Munk's
+    /// measured range, 3–14 m/s).
+    #[test]
+    fn the_sea_states_against_the_published_laws() {
+        println!(
+            "| U₁₀ (m/s) | fetch | Beaufort | H_s simulated | H_s continuous | law (KC/PM) \
+             | ratio | mss simulated + unresolved | Cox–Munk | ratio |"
+        );
+        println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+        for fetch in [1e5, 1e7] {
+            for wind in [3.0, 5.0, 7.0, 10.0, 14.0, 15.0, 20.0, 26.0] {
+                let sea = OceanSea::new(&OceanSettings {
+                    wind_speed: wind,
+                    fetch,
+                    ..default()
+                });
+                let height = sea.continuous_wave_height / sea.law_wave_height;
+                let slope = sea.rendered_slope_variance() / sea.cox_munk_slope_variance();
+                println!(
+                    "| {wind} | {} | {} | {:.2} m | {:.2} m | {:.2} m | {height:.3} | {:.4} + \
+                     {:.4} = {:.4} | {:.4} | {slope:.3} |",
+                    if fetch < 1e6 { "100 km" } else { "fully developed" },
+                    sea.beaufort(),
+                    sea.significant_wave_height,
+                    sea.continuous_wave_height,
+                    sea.law_wave_height,
+                    sea.simulated_slope_variance,
+                    sea.unresolved_slope_variance,
+                    sea.rendered_slope_variance(),
+                    sea.cox_munk_slope_variance(),
+                );
+                assert!((height - 1.0).abs() < 0.10, "U {wind}, F {fetch}: H_s ×{height}");
+                if (3.0..=14.0).contains(&wind) {
+                    assert!((slope - 1.0).abs() < 0.15, "U {wind}, F {fetch}: mss ×{slope}");
+                }
+                // The cascades simulate most of the energy.
+                assert!(sea.significant_wave_height > 0.8 * sea.continuous_wave_height);
+            }
+        }
+    }
+
     #[test]
     fn the_laws_at_the_published_points() {
         // Monahan: 1.0 %, 3.9 %, 10.5 %, 26 % at 10, 15, 20, 26 m/s.

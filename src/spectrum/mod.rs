@@ -629,10 +629,7 @@ mod tests {
         )
     }
 
-    /// Cox & Munk's (1954) mean-square slope of a clean sea, both axes.
-    fn cox_munk(wind: f64) -> f64 {
-        0.003 + 5.12e-3 * wind
-    }
+    use crate::sea::cox_munk_slope_variance as cox_munk;
 
     /// Every wave the material renders.
     const SLOPE_TOP: f64 = TAU / SHORTEST_RENDERED_WAVELENGTH;
