@@ -13,6 +13,7 @@ fn copy_bandwidth_and_empty_dispatch_ceilings() {
         copy_gbps: copy_bandwidth,
         kernel_copy_gbps,
         empty_dispatch_us,
+        dispatch_costs,
     } = measure(&app);
     let info = app.adapter_info();
     println!(
@@ -24,12 +25,22 @@ fn copy_bandwidth_and_empty_dispatch_ceilings() {
         kernel_copy_gbps.map_or("not measured".into(), |g| format!("{g:.0} GB/s")),
         empty_dispatch_us.map_or("not measured".into(), |us| format!("{us:.2} µs")),
     );
+    if let Some(costs) = &dispatch_costs {
+        println!("fixed cost per dispatch: {}", costs.summary());
+    }
     assert!(copy_bandwidth.is_finite() && copy_bandwidth > 0.0);
     // The benchmark's clock-keeping load runs cleanly.
     GpuLoad::new(&app, 1 << 20).submit(3);
     app.wait_idle();
     assert!(app.render_errors().is_empty(), "{:?}", app.render_errors());
-    for value in [kernel_copy_gbps, empty_dispatch_us].into_iter().flatten() {
+    let costs = dispatch_costs
+        .iter()
+        .flat_map(|c| c.columns().map(|(_, _, us)| us));
+    for value in [kernel_copy_gbps, empty_dispatch_us]
+        .into_iter()
+        .chain(costs)
+        .flatten()
+    {
         assert!(value.is_finite() && value >= 0.0, "{value}");
     }
 }
