@@ -3,10 +3,13 @@
 //!
 //! - [`harness`]: headless Bevy apps on a chosen Vulkan adapter, stepped frame by frame, with
 //!   render errors captured and textures read back;
+//! - [`bench_report`]: the GPU bench's CSV read back, the cuFFT anchor merged into it, and its
+//!   Markdown report (no GPU);
 //! - [`ceilings`]: the device's copy bandwidth and the cost of an empty dispatch, and the
 //!   streaming load that keeps a GPU at game clocks while timing;
 //! - [`metrics`]: the simulation's output channels and their errors against the f64 reference.
 
+pub mod bench_report;
 pub mod ceilings;
 pub mod harness;
 pub mod metrics;

@@ -5,6 +5,7 @@
 //! `bevy_ocean_dev::harness` (shared with the GPU benchmark); the bake and demo examples test
 //! themselves (`test = true`, Cargo.toml).
 
+mod bench_report;
 mod brdf;
 mod ceilings;
 mod debug_texture;
