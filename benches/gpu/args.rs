@@ -9,9 +9,25 @@ pub(crate) struct Options {
     pub(crate) steps: Option<u32>,
     /// Run only configurations whose name contains one of these.
     pub(crate) only: Vec<String>,
+    /// Method 2's steps per frame (`OceanStepRepeat`): `Some(0)` leaves method 2 out, `None`
+    /// picks K from method 1's time (see [`Options::repeat_ms`]).
+    pub(crate) repeat: Option<u32>,
+    /// The span method 2 aims a frame's K steps at, ms.
+    pub(crate) repeat_ms: f64,
+    /// A CSV of `benches/cufft.py` to merge into the report.
+    pub(crate) cufft: Option<PathBuf>,
+    /// Re-write the report of this earlier run's CSV (with `--cufft`) instead of running.
+    pub(crate) report: Option<PathBuf>,
 }
 
+pub(crate) const USAGE: &str = "expected --quick, --out DIR, --steps N, --only NAMES, \
+--repeat K (0: no method 2), --repeat-ms MS, --cufft CUFFT.csv, --report BENCH.csv";
+
 pub(crate) fn parse_args() -> Result<Options, String> {
+    parse(std::env::args().skip(1))
+}
+
+pub(crate) fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
     let target =
         std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| "target".into(), PathBuf::from);
     let mut options = Options {
@@ -19,8 +35,11 @@ pub(crate) fn parse_args() -> Result<Options, String> {
         out: target.join("gpu-bench"),
         steps: None,
         only: Vec::new(),
+        repeat: None,
+        repeat_ms: 2.0,
+        cufft: None,
+        report: None,
     };
-    let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--quick" => options.quick = true,
@@ -43,11 +62,33 @@ pub(crate) fn parse_args() -> Result<Options, String> {
                 }
                 options.steps = Some(steps);
             }
-            other => {
-                return Err(format!(
-                    "unknown argument {other:?} (expected --quick, --out DIR, --steps N, --only NAMES)"
-                ));
+            "--repeat" => {
+                let value = args.next().ok_or("--repeat needs a number")?;
+                let k: u32 = value
+                    .parse()
+                    .map_err(|_| format!("--repeat {value}: not a whole number"))?;
+                if k > 1000 {
+                    return Err(format!("--repeat {k}: must be in [0, 1000]"));
+                }
+                options.repeat = Some(k);
             }
+            "--repeat-ms" => {
+                let value = args.next().ok_or("--repeat-ms needs a number")?;
+                let ms: f64 = value
+                    .parse()
+                    .map_err(|_| format!("--repeat-ms {value}: not a number"))?;
+                if !(0.01..=100.0).contains(&ms) {
+                    return Err(format!("--repeat-ms {ms}: must be in [0.01, 100]"));
+                }
+                options.repeat_ms = ms;
+            }
+            "--cufft" => {
+                options.cufft = Some(args.next().ok_or("--cufft needs a CSV file")?.into());
+            }
+            "--report" => {
+                options.report = Some(args.next().ok_or("--report needs a CSV file")?.into());
+            }
+            other => return Err(format!("unknown argument {other:?} ({USAGE})")),
         }
     }
     Ok(options)

@@ -42,6 +42,48 @@ pub(crate) fn mark_pareto(rows: &mut [Row], timestamps: bool) {
     }
 }
 
+/// A configuration's time per step by the two methods, in µs, on one basis: GPU timestamps
+/// where they measure the GPU; else wall clock (method 1: a frame with one step; method 2: the
+/// marginal wall time of a step, (frame of K steps − frame of one) / (K − 1)).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct MethodTimes {
+    pub(crate) method1_us: f64,
+    pub(crate) method2_us: f64,
+    /// Method 1 / method 2.
+    pub(crate) ratio: f64,
+    /// The methods differ by more than 10 %.
+    pub(crate) differs: bool,
+    /// Method 2's step from the wall clock, µs (NaN without method 2).
+    pub(crate) wall_step_us: f64,
+}
+
+/// Threshold of [`MethodTimes::differs`].
+pub(crate) const METHODS_DIFFER: f64 = 0.10;
+
+pub(crate) fn method_times(row: &Row, timestamps: bool) -> MethodTimes {
+    let method1_us = time_axis(row, timestamps);
+    let wall_step_us = row.repeated.map_or(f64::NAN, |r| {
+        if r.k > 1 {
+            (r.wall_ms - row.step_only_wall_ms) / f64::from(r.k - 1) * 1e3
+        } else {
+            r.wall_ms * 1e3
+        }
+    });
+    let method2_us = match row.repeated {
+        Some(r) if timestamps => r.span_us / f64::from(r.k),
+        Some(_) => wall_step_us,
+        None => f64::NAN,
+    };
+    let ratio = method1_us / method2_us;
+    MethodTimes {
+        method1_us,
+        method2_us,
+        ratio,
+        differs: ratio.is_finite() && (ratio - 1.0).abs() > METHODS_DIFFER,
+        wall_step_us,
+    }
+}
+
 /// The copy bandwidth the passes are compared with: the faster of the buffer copy (copy engine,
 /// wall clock) and the compute copy (timestamps), GB/s.
 pub(crate) fn bandwidth_ceiling(ceilings: &Ceilings) -> f64 {
@@ -50,7 +92,10 @@ pub(crate) fn bandwidth_ceiling(ceilings: &Ceilings) -> f64 {
         .max(ceilings.kernel_copy_gbps.unwrap_or(0.0))
 }
 
-pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings) -> String {
+/// The bench's CSV. Columns are only ever appended (older readers find theirs where they were);
+/// `step_us` is method 1's step (the sum of the pass spans, the foam pass included since it
+/// exists), the `*_gbps` and `*_ratio` columns use one step's bytes and one step's time.
+pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings, timestamps: bool) -> String {
     let ceiling = bandwidth_ceiling(ceilings);
     let mut out = String::from(
         "config,n,cascades,fields,algorithm,cascades_per_frame,updated_cascades,packed_fields,textures,dispatches,\
@@ -58,7 +103,11 @@ pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings) -> String {
          step_us,step_p95_us,step_span_us,wall_ms,update_cpu_ms,pass1_gbps,pass2_gbps,assemble_gbps,mips_gbps,\
          pass1_copy_ratio,pass2_copy_ratio,assemble_copy_ratio,mips_copy_ratio,minimum_mb,minimum_time_ratio,\
          numerical_l2,field_loss,hs_gpu_m,hs_expected_m,hs_continuous_m,mss_gpu,mss_continuous,\
-         dispersion_error,dispersion_error_quantised,pareto_error,pareto\n",
+         dispersion_error,dispersion_error_quantised,pareto_error,pareto,\
+         passes,foam_us,foam_p95_us,step_only_span_us,step_only_wall_ms,repeat_k,repeat_span_us,\
+         repeat_span_p95_us,repeat_wall_ms,repeat_step_us,repeat_wall_step_us,method_basis,method1_us,\
+         method2_us,method_ratio,method_differs,step_mb,step_gbps,repeat_step_gbps,\
+         repeat_minimum_time_ratio\n",
     );
     for r in rows {
         let c = &r.config;
@@ -94,9 +143,9 @@ pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings) -> String {
             let _ = write!(out, "{:.3},", g / ceiling);
         }
         let minimum_us = r.minimum_bytes / (ceiling * 1e9) * 1e6;
-        let _ = writeln!(
+        let _ = write!(
             out,
-            "{:.3},{:.3},{:.3e},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.3e},{:.3e},{:.4e},{}",
+            "{:.3},{:.3},{:.3e},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.3e},{:.3e},{:.4e},{},",
             r.minimum_bytes / 1e6,
             r.step_median_us / minimum_us,
             r.errors.numerical,
@@ -110,6 +159,35 @@ pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings) -> String {
             r.dispersion.1,
             r.pareto_error,
             r.pareto
+        );
+        // Appended columns: foam, the step span without per-pass spans, method 2, the methods'
+        // ratio, and bandwidth over a whole step.
+        let methods = method_times(r, timestamps);
+        let step_bytes: f64 = r.bytes.iter().sum();
+        let repeated = r.repeated;
+        let _ = writeln!(
+            out,
+            "{},{:.2},{:.2},{:.2},{:.3},{},{:.2},{:.2},{:.3},{:.3},{:.2},{},{:.2},{:.3},{:.4},{},{:.3},{:.1},{:.1},{:.3}",
+            r.stats.passes,
+            r.pass_median_us[4],
+            r.pass_p95_us[4],
+            r.step_only_span_us,
+            r.step_only_wall_ms,
+            repeated.map_or(String::new(), |r| r.k.to_string()),
+            repeated.map_or(f64::NAN, |r| r.span_us),
+            repeated.map_or(f64::NAN, |r| r.span_p95_us),
+            repeated.map_or(f64::NAN, |r| r.wall_ms),
+            repeated.map_or(f64::NAN, |r| r.span_us / f64::from(r.k)),
+            methods.wall_step_us,
+            if timestamps { "gpu" } else { "wall" },
+            methods.method1_us,
+            methods.method2_us,
+            methods.ratio,
+            methods.differs,
+            step_bytes / 1e6,
+            step_bytes / (methods.method1_us * 1e-6) / 1e9,
+            step_bytes / (methods.method2_us * 1e-6) / 1e9,
+            methods.method2_us / minimum_us,
         );
     }
     out
