@@ -34,9 +34,12 @@ pub const MAX_FOAM_SIZE: u32 = 1024;
 /// Foam coverage above which a texel counts as whitecap (the whitecap fraction's threshold).
 pub const WHITECAP_COVERAGE: f64 = 0.5;
 
-/// Texels per side of the foam grid over a first tile of `first_tile` metres: the power of two
-/// nearest (in log) to `first_tile / FOAM_TEXEL`, in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
-pub fn foam_grid_size(first_tile: f64) -> u32 {
+/// Texels per side of the foam grid over a first tile of `first_tile` metres with cascades of
+/// `fft_size` texels: the power of two nearest (in log) to `first_tile / FOAM_TEXEL`, at most
+/// [`FOAM_PER_FFT_TEXELS`]·N (a low quality level's foam costs no more than its waves: at 64²,
+/// a 128² foam grid of 3.9 m texels), in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
+pub fn foam_grid_size(first_tile: f64, fft_size: u32) -> u32 {
+    let cap = (FOAM_PER_FFT_TEXELS * fft_size).clamp(MIN_FOAM_SIZE, MAX_FOAM_SIZE);
     if !positive(first_tile) || !first_tile.is_finite() {
         return MIN_FOAM_SIZE;
     }
@@ -44,8 +47,11 @@ pub fn foam_grid_size(first_tile: f64) -> u32 {
         f64::from(MIN_FOAM_SIZE.ilog2()),
         f64::from(MAX_FOAM_SIZE.ilog2()),
     );
-    1 << exponent as u32
+    (1u32 << exponent as u32).min(cap)
 }
+
+/// The foam grid has at most this many texels per side per FFT texel ([`foam_grid_size`]).
+pub const FOAM_PER_FFT_TEXELS: u32 = 2;
 
 /// The mip level of a cascade (tile `tile`, N texels) whose texel is a foam texel (first tile
 /// `first_tile` over `foam_size`): log₂ of the ratio of the two texels, at least 0 (a cascade
@@ -220,11 +226,14 @@ mod tests {
 
     #[test]
     fn the_grid_is_near_two_metres_a_texel() {
-        assert_eq!(foam_grid_size(500.0), 256);
-        assert_eq!(foam_grid_size(1800.0), 1024);
-        assert_eq!(foam_grid_size(120.0), 64);
-        assert_eq!(foam_grid_size(1e5), MAX_FOAM_SIZE);
-        assert_eq!(foam_grid_size(f64::NAN), MIN_FOAM_SIZE);
+        assert_eq!(foam_grid_size(500.0, 256), 256);
+        assert_eq!(foam_grid_size(1800.0, 512), 1024);
+        assert_eq!(foam_grid_size(120.0, 256), 64);
+        assert_eq!(foam_grid_size(1e5, 1024), MAX_FOAM_SIZE);
+        assert_eq!(foam_grid_size(f64::NAN, 256), MIN_FOAM_SIZE);
+        // A low level's foam is capped by its waves' grid: 128² at 64².
+        assert_eq!(foam_grid_size(500.0, 64), 128);
+        assert_eq!(foam_grid_size(1800.0, 64), 128);
         // Cascade 0 of the default sea at level 0, cascade 1 (a sixth of the tile) at log₂ 6.
         assert_eq!(foam_lod(500.0, 256, 500.0, 256), 0.0);
         assert!((foam_lod(500.0, 256, 500.0 / 6.0, 256) - 6f64.log2()).abs() < 1e-12);

@@ -163,7 +163,10 @@ impl OceanSea {
                 .collect(),
             shortest_wavelength: bands.last().map_or(0.0, |band| TAU / band.k_max),
             packed_field_count: settings.packed_field_count(),
-            foam_size: crate::foam::foam_grid_size(bands.first().map_or(0.0, |b| b.tile_length)),
+            foam_size: crate::foam::foam_grid_size(
+                bands.first().map_or(0.0, |b| b.tile_length),
+                settings.fft_size,
+            ),
             spectrum,
             bands,
             settings,
@@ -404,7 +407,11 @@ mod tests {
                 println!(
                     "| {wind} | {} | {} | {:.2} m | {:.2} m | {:.2} m | {height:.3} | {:.4} + \
                      {:.4} = {:.4} | {:.4} | {slope:.3} |",
-                    if fetch < 1e6 { "100 km" } else { "fully developed" },
+                    if fetch < 1e6 {
+                        "100 km"
+                    } else {
+                        "fully developed"
+                    },
                     sea.beaufort(),
                     sea.significant_wave_height,
                     sea.continuous_wave_height,
@@ -414,9 +421,15 @@ mod tests {
                     sea.rendered_slope_variance(),
                     sea.cox_munk_slope_variance(),
                 );
-                assert!((height - 1.0).abs() < 0.10, "U {wind}, F {fetch}: H_s ×{height}");
+                assert!(
+                    (height - 1.0).abs() < 0.10,
+                    "U {wind}, F {fetch}: H_s ×{height}"
+                );
                 if (3.0..=14.0).contains(&wind) {
-                    assert!((slope - 1.0).abs() < 0.15, "U {wind}, F {fetch}: mss ×{slope}");
+                    assert!(
+                        (slope - 1.0).abs() < 0.15,
+                        "U {wind}, F {fetch}: mss ×{slope}"
+                    );
                 }
                 // The cascades simulate most of the energy.
                 assert!(sea.significant_wave_height > 0.8 * sea.continuous_wave_height);
