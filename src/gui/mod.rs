@@ -57,7 +57,7 @@ use crate::{
     quality::OceanQualityController,
     sea::OceanSea,
     settings::{OceanSettings, ranges},
-    sim::{OceanClock, OceanImages, OceanTexturePrecision},
+    sim::{OceanClock, OceanImages, OceanPassTiming, OceanTexturePrecision},
     sky::OceanSky,
     surface::OceanSurface,
 };
@@ -77,6 +77,12 @@ impl Plugin for OceanEguiPlugin {
         }
         if !app.is_plugin_added::<RenderDiagnosticsPlugin>() {
             app.add_plugins(RenderDiagnosticsPlugin);
+        }
+        // The panel shows the GPU time of every pass (unless the app chose a timing itself).
+        if let Some(render_app) = app.get_sub_app_mut(bevy::render::RenderApp)
+            && !render_app.world().contains_resource::<OceanPassTiming>()
+        {
+            render_app.insert_resource(OceanPassTiming::PerPass);
         }
         if !app.is_plugin_added::<OceanDebugTexturePlugin>() {
             app.add_plugins(OceanDebugTexturePlugin);

@@ -177,13 +177,14 @@ impl OceanSimulationStatus {
 /// render-world resource: insert it into the render app (`app.sub_app_mut(RenderApp)`).
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum OceanPassTiming {
-    /// A span per pass (`render/ocean/<pass>`), and the whole step (`render/ocean`). The
-    /// default (the panel shows every pass). A pass span also opens a pipeline-statistics query
-    /// where the GPU has them, which costs GPU time of its own.
-    #[default]
+    /// A span per pass (`render/ocean/<pass>`), and the whole step (`render/ocean`). A pass span
+    /// also opens a pipeline-statistics query where the GPU has them, and writes two
+    /// timestamps: GPU time of its own between passes. The panel (`OceanEguiPlugin`, which
+    /// shows every pass) turns it on.
     PerPass,
     /// Only the whole step, `render/ocean`: timestamps on the command encoder around the
-    /// passes, nothing inside them.
+    /// passes, nothing inside them. The default: what the quality controller's budget needs.
+    #[default]
     Step,
 }
 

@@ -624,6 +624,8 @@ fn stage_times(settings: OceanSettings, frames: u32, precision: Option<OceanText
         app.insert_resource(settings)
             .add_plugins((OceanPlugin, RenderDiagnosticsPlugin));
     });
+    app.render_world_mut()
+        .insert_resource(bevy_ocean::sim::OceanPassTiming::PerPass);
     let precision = *app.app.world().resource::<OceanTexturePrecision>();
     wait_for_simulation(&mut app);
     let timestamps = app
