@@ -1,35 +1,81 @@
 //! The byte model: bytes each pass moves per step, and the step's analytic minimum (see the
 //! bench's module docs).
 
-use bevy_ocean::{settings::OceanFftAlgorithm, sim::OceanFrameStats};
+use bevy_ocean::{prelude::OceanSea, settings::OceanFftAlgorithm, sim::OceanFrameStats};
 
-use crate::sweep::Config;
+use crate::{PASSES, sweep::Config};
 
-/// Bytes each pass moves per step, and the step's analytic minimum (see the module docs).
+/// Texels of a full mip chain above level 0 of an `n`² texture, in units of texels.
+fn mip_texels(n: u32) -> f64 {
+    let mut texels = 0.0;
+    let mut size = n / 2;
+    while size >= 1 {
+        texels += f64::from(size) * f64::from(size);
+        size /= 2;
+    }
+    texels
+}
+
+/// Bytes each pass moves per step, in the bench's columns (first FFT pass, second, assembly,
+/// mips, foam), and the step's analytic minimum (see the module docs).
 pub(crate) fn pass_bytes(
     config: &Config,
     stats: &OceanFrameStats,
     texel_bytes: f64,
-) -> ([f64; 4], f64) {
+) -> ([f64; PASSES], f64) {
     let n2 = f64::from(config.n) * f64::from(config.n);
     let c = f64::from(stats.cascades);
     let f = f64::from(stats.fields);
-    let t = f64::from(stats.textures);
-    let foam = if stats.textures == 3 { 8.0 } else { 0.0 };
+    let foam = stats.textures == 3;
+    // The displacement and derivatives textures of every updated cascade.
+    let outputs = 2.0 * texel_bytes * n2 * c;
     let packed = 8.0 * f * n2 * c;
-    let first = 16.0 * n2 * c + packed;
-    let second = match config.algorithm {
-        OceanFftAlgorithm::Stockham => 2.0 * packed,
-        OceanFftAlgorithm::Radix2Baseline => 2.0 * f64::from(config.n.ilog2()) * 2.0 * packed,
+    let h0 = 16.0 * n2 * c;
+    let (first, second, assemble) = match config.algorithm {
+        // Rows: h₀ in, the packed fields out; columns: the fields in, the textures out.
+        OceanFftAlgorithm::Stockham => (h0 + packed, packed + outputs, 0.0),
+        // Evolution, 2 log₂N stages each reading and writing every field, then the assembly.
+        OceanFftAlgorithm::Radix2Baseline => (
+            h0 + packed,
+            2.0 * f64::from(config.n.ilog2()) * 2.0 * packed,
+            packed + outputs,
+        ),
     };
-    let assemble = packed + t * texel_bytes * n2 * c + foam * n2 * c;
-    let mut mips = 0.0;
-    let mut size = config.n / 2;
-    while size >= 1 {
-        let texels = f64::from(size) * f64::from(size);
-        mips += 5.0 * texels * t * texel_bytes * c;
-        size /= 2;
-    }
-    let minimum = 16.0 * n2 * c + t * texel_bytes * n2 * c * 4.0 / 3.0 + foam * n2 * c;
-    ([first, second, assemble, mips], minimum)
+    // Each level reads the four texels under each of its texels and writes it.
+    let mips = 5.0 * 2.0 * texel_bytes * mip_texels(config.n) * c;
+    let (foam_bytes, foam_minimum) = if foam {
+        let sea = OceanSea::new(&config.settings());
+        let nf = sea.foam_size;
+        let foam_texels = f64::from(nf) * f64::from(nf);
+        // Per cascade, the two levels it is sampled at (at most the foam grid's texels each),
+        // of both textures; the foam state read and written; the foam texture and its mips.
+        let sampled: f64 = (0..sea.cascade_count())
+            .map(|layer| {
+                let lod = sea
+                    .bands
+                    .get(layer as usize)
+                    .map_or(0.0, |band| {
+                        bevy_ocean::foam::foam_lod(sea.first_tile(), nf, band.tile_length, config.n)
+                    })
+                    .floor() as u32;
+                (lod..=lod + 1)
+                    .map(|level| {
+                        let side = f64::from((config.n >> level.min(config.n.ilog2())).max(1));
+                        (side * side).min(foam_texels)
+                    })
+                    .sum::<f64>()
+                    * 2.0
+                    * texel_bytes
+            })
+            .sum();
+        let written = 8.0 * foam_texels + texel_bytes * (foam_texels + 5.0 * mip_texels(nf));
+        (
+            sampled + written,
+            8.0 * foam_texels + texel_bytes * foam_texels * 4.0 / 3.0,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let minimum = h0 + outputs * 4.0 / 3.0 + foam_minimum;
+    ([first, second, assemble, mips, foam_bytes], minimum)
 }

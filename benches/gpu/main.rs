@@ -53,20 +53,19 @@
 //! them; the Markdown report and the cuFFT merge are `bevy_ocean_dev::bench_report` (tested
 //! without a GPU in `tests/gpu/bench_report.rs`).
 //!
-//! Byte model (`bytes.rs`), per updated cascade, N² texels, F packed fields, B bytes per output texel (16
-//! for Rgba32Float), T output textures (2, or 3 with foam):
-//! - `fft_rows`: reads h₀ (16 B per bin), writes F × 8 B; `fft_columns`: reads and writes
-//!   F × 8 B;
-//! - `assemble`: reads F × 8 B, writes T × B, reads and writes the foam state (4 + 4 B) with
-//!   foam;
-//! - `mips`: per level ℓ ≥ 1, reads the 4 texels of level ℓ − 1 and writes one, T × B each;
+//! Byte model (`bytes.rs`), per updated cascade, N² texels, F packed fields, B bytes per output
+//! texel (16 for Rgba32Float), two output textures (displacement, derivatives):
+//! - `fft_rows`: reads h₀ (16 B per bin), writes F × 8 B; `fft_columns`: reads F × 8 B, writes
+//!   2 × B (it assembles the textures);
 //! - radix-2 baseline: evolution as `fft_rows`; each of the 2 log₂N stages reads and writes
-//!   F × 8 B (the butterfly table is not counted);
+//!   F × 8 B (the butterfly table is not counted); then `assemble` reads F × 8 B, writes 2 × B;
+//! - `mips`: per level ℓ ≥ 1, reads the 4 texels of level ℓ − 1 and writes one, 2 × B each;
+//! - `foam` (once per step, N_f² foam texels): per cascade the two mip levels it is sampled at
+//!   (at most N_f² texels each) of both textures, the foam state read and written (4 + 4 B), the
+//!   foam texture (B) and its mips;
 //! - analytic minimum of a step: read h₀ once, write the outputs with their mip chains once
-//!   (T × B × 4/3), and the foam state's read and write: what any implementation must move.
-//!
-//! The foam pass is timed but its bytes are not modelled (the step's GB/s count the four passes
-//! above).
+//!   (2 × B × 4/3), the foam state's read and write and the foam texture with its mips: what any
+//!   implementation must move.
 //!
 //! `--quick` (a few minutes on lavapipe): N ∈ {64, 128}, 1 and 4 cascades, 30 timed steps.
 
@@ -132,7 +131,7 @@ pub(crate) struct Row {
     /// Method 2: K steps in one submission, no load (`None`: not run).
     pub(crate) repeated: Option<Repeated>,
     pub(crate) stats: OceanFrameStats,
-    pub(crate) bytes: [f64; 4],
+    pub(crate) bytes: [f64; PASSES],
     pub(crate) minimum_bytes: f64,
     pub(crate) errors: Errors,
     pub(crate) dispersion: (f64, f64),
@@ -149,6 +148,18 @@ pub(crate) struct Repeated {
     pub(crate) span_p95_us: f64,
     /// Wall time of a frame of K steps, median, ms.
     pub(crate) wall_ms: f64,
+}
+
+/// The column of a pass in the per-pass times: the first FFT pass, the second, the assembly,
+/// the mips, the foam.
+pub(crate) fn pass_slot(pass: OceanPass) -> usize {
+    match pass {
+        OceanPass::FftRows | OceanPass::Radix2Evolve | OceanPass::InitialSpectrum => 0,
+        OceanPass::FftColumns | OceanPass::Radix2Butterfly => 1,
+        OceanPass::Assemble => 2,
+        OceanPass::Mips => 3,
+        OceanPass::Foam => 4,
+    }
 }
 
 fn wait_until_ready(app: &mut GpuApp) {
@@ -282,19 +293,24 @@ fn run_config(
         app.step(1);
     }
 
-    // Method 1: per-pass spans, the load ahead of every frame.
-    let paths: Vec<String> = OceanPass::step(config.algorithm)
-        .iter()
-        .map(|pass| pass.gpu_time_path())
-        .collect();
+    // Method 1: per-pass spans, the load ahead of every frame. Each pass has its column
+    // (`pass_slot`); a step without a pass (the Stockham step has no assembly) leaves it empty.
+    let mut paths: [Option<String>; PASSES] = Default::default();
+    for &pass in OceanPass::step(config.algorithm) {
+        paths[pass_slot(pass)] = Some(pass.gpu_time_path());
+    }
     let step_span = format!("{STEP_SPAN_PATH}/elapsed_gpu");
     let mut samples: [Vec<f64>; PASSES] = Default::default();
     let mut frames_fresh: Vec<[Option<f64>; PASSES]> = Vec::new();
     let mut span_samples = Vec::new();
     // Measurements already in the store are earlier frames' (or configurations'): not fresh.
     let mut span_seen = latest(app, &step_span).map(|(time, _)| time);
-    let mut last_seen: [Option<Instant>; PASSES] =
-        std::array::from_fn(|i| latest(app, &paths[i]).map(|(time, _)| time));
+    let mut last_seen: [Option<Instant>; PASSES] = std::array::from_fn(|i| {
+        paths[i]
+            .as_ref()
+            .and_then(|path| latest(app, path))
+            .map(|(time, _)| time)
+    });
     let mut wall = Vec::new();
     let mut cpu = Vec::new();
     let mut stats = OceanFrameStats::default();
@@ -320,7 +336,7 @@ fn run_config(
         }
         let mut fresh = [None; PASSES];
         for (i, path) in paths.iter().enumerate() {
-            let Some((time, value)) = latest(app, path) else {
+            let Some((time, value)) = path.as_ref().and_then(|path| latest(app, path)) else {
                 continue;
             };
             if last_seen[i] != Some(time) {
@@ -342,7 +358,11 @@ fn run_config(
     let mut step_samples: Vec<f64> = frames_fresh
         .iter()
         .filter_map(|fresh| {
-            let core: Option<f64> = fresh[..4].iter().copied().sum();
+            // Every pass of the step but foam, in the columns it has.
+            let core: Option<f64> = (0..4)
+                .filter(|&i| paths[i].is_some())
+                .map(|i| fresh[i])
+                .sum();
             match (core, fresh[4]) {
                 (Some(core), Some(foam_us)) if foam => Some(core + foam_us),
                 (Some(core), _) if !foam => Some(core),

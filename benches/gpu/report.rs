@@ -107,7 +107,7 @@ pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings, timestamps: bool) -> String
          passes,foam_us,foam_p95_us,step_only_span_us,step_only_wall_ms,repeat_k,repeat_span_us,\
          repeat_span_p95_us,repeat_wall_ms,repeat_step_us,repeat_wall_step_us,method_basis,method1_us,\
          method2_us,method_ratio,method_differs,step_mb,step_gbps,repeat_step_gbps,\
-         repeat_minimum_time_ratio\n",
+         repeat_minimum_time_ratio,foam_mb,foam_gbps\n",
     );
     for r in rows {
         let c = &r.config;
@@ -167,7 +167,7 @@ pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings, timestamps: bool) -> String
         let repeated = r.repeated;
         let _ = writeln!(
             out,
-            "{},{:.2},{:.2},{:.2},{:.3},{},{:.2},{:.2},{:.3},{:.3},{:.2},{},{:.2},{:.3},{:.4},{},{:.3},{:.1},{:.1},{:.3}",
+            "{},{:.2},{:.2},{:.2},{:.3},{},{:.2},{:.2},{:.3},{:.3},{:.2},{},{:.2},{:.3},{:.4},{},{:.3},{:.1},{:.1},{:.3},{:.3},{:.1}",
             r.stats.passes,
             r.pass_median_us[4],
             r.pass_p95_us[4],
@@ -188,6 +188,8 @@ pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings, timestamps: bool) -> String
             step_bytes / (methods.method1_us * 1e-6) / 1e9,
             step_bytes / (methods.method2_us * 1e-6) / 1e9,
             methods.method2_us / minimum_us,
+            r.bytes[4] / 1e6,
+            r.bytes[4] / (r.pass_median_us[4] * 1e-6) / 1e9,
         );
     }
     out
