@@ -7,9 +7,11 @@
 //!   Markdown report (no GPU);
 //! - [`ceilings`]: the device's copy bandwidth and the cost of an empty dispatch, and the
 //!   streaming load that keeps a GPU at game clocks while timing;
-//! - [`metrics`]: the simulation's output channels and their errors against the f64 reference.
+//! - [`metrics`]: the simulation's output channels and their errors against the f64 reference;
+//! - [`trace`]: the CPU profile of the frame from a Chrome trace (`trace_summary`).
 
 pub mod bench_report;
 pub mod ceilings;
 pub mod harness;
 pub mod metrics;
+pub mod trace;
