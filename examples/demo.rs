@@ -10,13 +10,22 @@
 //!
 //! `cargo run --release --example demo -- --frames 120 --screenshot demo.png [--size 1280x720]
 //! [--preset storm] [--sky atmosphere|gradient|PATH] [--quality low|medium|high|ultra]
-//! [--budget MS]` renders 120 frames headless, panel included, and writes the last one.
+//! [--budget MS] [--no-ocean]` renders 120 frames headless, panel included, and writes the last
+//! one.
+//!
+//! `--no-ocean` draws the same scene without the ocean, as a baseline to measure the ocean
+//! against: the camera, the sky of `--sky` (through bevy_ocean's sky plugin alone, so it is set
+//! up exactly as with the ocean), the sun with its shadows, exposure, tonemapping, bloom and
+//! fog, egui with the Scene window and the diagnostics the Ocean panel adds; no simulation,
+//! surface, material, wave queries or Ocean panel (`--preset`, `--quality` and `--budget` then
+//! have no effect).
 
 use std::{f32::consts::PI, path::PathBuf};
 
 use bevy::{
     camera::{Exposure, RenderTarget},
     core_pipeline::tonemapping::Tonemapping,
+    diagnostic::FrameTimeDiagnosticsPlugin,
     input::{
         gestures::PinchGesture,
         mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit},
@@ -26,13 +35,14 @@ use bevy::{
     pbr::{DistanceFog, FogFalloff},
     post_process::bloom::Bloom,
     prelude::*,
+    render::diagnostic::RenderDiagnosticsPlugin,
 };
-use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui, input::EguiWantsInput};
+use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui, input::EguiWantsInput};
 use bevy_ocean::{
     headless,
     prelude::*,
     settings::PRESETS,
-    sky::{equirectangular_image, load_sky_image},
+    sky::{OceanSkyPlugin, equirectangular_image, load_sky_image},
 };
 
 /// The command line.
@@ -50,6 +60,8 @@ pub struct Options {
     pub sky: SkyChoice,
     /// A quality level, or automatic quality within a GPU budget (`--quality`, `--budget`).
     pub quality: Option<OceanQualityController>,
+    /// The scene without the ocean (`--no-ocean`): the baseline.
+    pub no_ocean: bool,
 }
 
 /// The sky the demo starts with (`--sky`).
@@ -72,6 +84,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
         preset: None,
         sky: SkyChoice::Atmosphere,
         quality: None,
+        no_ocean: false,
     };
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
@@ -141,6 +154,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
                     .map_or(OceanQuality::High, |q| q.level);
                 options.quality = Some(OceanQualityController::automatic(level, budget));
             }
+            "--no-ocean" => options.no_ocean = true,
             "--sky" => {
                 options.sky = match value("--sky")?.as_str() {
                     "atmosphere" => SkyChoice::Atmosphere,
@@ -160,7 +174,8 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
             other => {
                 return Err(format!(
                     "unknown argument {other} (use --frames N --screenshot PATH --size WxH \
-                     --preset NAME --sky atmosphere|gradient|PATH --quality LEVEL --budget MS)"
+                     --preset NAME --sky atmosphere|gradient|PATH --quality LEVEL --budget MS \
+                     --no-ocean)"
                 ));
             }
         }
@@ -228,12 +243,23 @@ pub fn build_app(options: &Options) -> App {
         error!("demo: {e}; using the atmosphere");
         OceanSky::Atmosphere
     });
-    if let Some(quality) = &options.quality {
-        app.insert_resource(quality.clone());
+    if options.no_ocean {
+        // The baseline: the sky exactly as the ocean's plugin sets it up (its own small
+        // plugin), egui for the Scene window, and the diagnostics the Ocean panel would add.
+        app.add_plugins((
+            OceanSkyPlugin,
+            EguiPlugin::default(),
+            FrameTimeDiagnosticsPlugin::default(),
+            RenderDiagnosticsPlugin,
+        ));
+    } else {
+        if let Some(quality) = &options.quality {
+            app.insert_resource(quality.clone());
+        }
+        app.insert_resource(settings)
+            .add_plugins((OceanPlugin, OceanEguiPlugin));
     }
-    app.insert_resource(settings)
-        .insert_resource(StartSky(sky))
-        .add_plugins((OceanPlugin, OceanEguiPlugin))
+    app.insert_resource(StartSky(sky))
         .init_resource::<Scene>()
         .add_systems(Startup, setup)
         .add_systems(Update, (pan_orbit_camera, quit_on_escape))
@@ -261,16 +287,23 @@ pub fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
             .world()
             .get_resource::<bevy::diagnostic::DiagnosticsStore>()
             .and_then(bevy_ocean::quality::ocean_gpu_time_ms);
-        let settings = app.world().resource::<OceanSettings>();
+        let ocean = app.world().get_resource::<OceanSettings>().map_or(
+            "no ocean".to_string(),
+            |settings| {
+                format!(
+                    "ocean GPU time {}; N = {}, {} cascade(s)",
+                    gpu.map_or("not measured".into(), |ms| format!("{:.1} µs", ms * 1e3)),
+                    settings.fft_size,
+                    settings.cascades.len(),
+                )
+            },
+        );
         println!(
             "{} frames in {:.1} s; last {} frames {per_frame:.2} ms each (wall, CPU+GPU, no \
-             vsync); ocean GPU time {}; N = {}, {} cascade(s)",
+             vsync); {ocean}",
             frames,
             start.elapsed().as_secs_f64(),
             frames - frame,
-            gpu.map_or("not measured".into(), |ms| format!("{:.1} µs", ms * 1e3)),
-            settings.fft_size,
-            settings.cascades.len(),
         );
     }
     let path = options.screenshot.as_ref().ok_or("no --screenshot path")?;
@@ -391,8 +424,12 @@ fn setup(
     headless: Option<Res<headless::OceanScreenshotTarget>>,
     scene: Res<Scene>,
     sky: Res<StartSky>,
+    ocean: Option<Res<OceanSea>>,
 ) {
-    commands.spawn(OceanSurface::default());
+    // Without `OceanPlugin` (`--no-ocean`) there is no sea to draw.
+    if ocean.is_some() {
+        commands.spawn(OceanSurface::default());
+    }
     let orbit = PanOrbit {
         focus: Vec3::new(0.0, 0.0, 0.0),
         radius: 30.0,
@@ -440,7 +477,7 @@ fn pan_orbit_camera(
     mut pinch: MessageReader<PinchGesture>,
     egui_input: Option<Res<EguiWantsInput>>,
     time: Res<Time>,
-    mut waves: ResMut<OceanWaves>,
+    mut waves: Option<ResMut<OceanWaves>>,
 ) {
     let pointer_free = egui_input
         .as_ref()
@@ -497,12 +534,15 @@ fn pan_orbit_camera(
         let scale = orbit.radius * 0.002;
         orbit.focus += (-pan_delta.x * right + pan_delta.y * forward) * scale;
         let mut next = orbit.transform();
-        // Above the water: sample the sea under the eye only when it is close to it.
+        // Above the water: sample the sea under the eye only when it is close to it (without
+        // the ocean, a flat sea at y = 0).
         let eye = next.translation;
         if eye.y < 40.0 {
-            let water = waves
-                .sample(DVec2::new(f64::from(eye.x), f64::from(eye.z)))
-                .height as f32;
+            let water = waves.as_mut().map_or(0.0, |waves| {
+                waves
+                    .sample(DVec2::new(f64::from(eye.x), f64::from(eye.z)))
+                    .height as f32
+            });
             let floor = water + 1.0;
             if eye.y < floor {
                 // Raise the eye (the orbit's pitch follows, so it stays consistent).
@@ -633,7 +673,8 @@ fn apply_scene(
 #[cfg(test)]
 mod tests {
     //! The demo's arguments, its sun, and its app (scene, camera, `OceanEguiPlugin` panel) run
-    //! headless for some frames (this example is a test target: `cargo test --example demo`).
+    //! headless for some frames, also without the ocean (`--no-ocean`, the baseline) (this example
+    //! is a test target: `cargo test --example demo`).
 
     use super::*;
     use bevy_ocean::{gui::OceanEguiState, settings::OceanSettings};
@@ -737,6 +778,9 @@ mod tests {
         assert_eq!(quality.level, bevy_ocean::quality::OceanQuality::Low);
         let fixed = args(&["--quality", "Ultra"]).unwrap().quality.unwrap();
         assert!(!fixed.enabled);
+        assert!(!args(&[]).unwrap().no_ocean);
+        let baseline = args(&["--no-ocean", "--sky", "gradient"]).unwrap();
+        assert!(baseline.no_ocean && baseline.sky == SkyChoice::Gradient);
     }
 
     /// Runs the demo headless; returns the screenshot's RGBA8 pixels.
@@ -798,6 +842,50 @@ mod tests {
             "no panel drawn: mean difference {inside:.1} ({})",
             path.display()
         );
+        let _ = std::fs::remove_file(&path);
+    }
+
+    /// The baseline scene: sky, sun, camera, egui with the Scene window; nothing of the ocean
+    /// but its sky plugin.
+    #[test]
+    fn the_demo_runs_without_the_ocean() {
+        let path = std::env::temp_dir().join(format!(
+            "bevy_ocean_demo_no_ocean_{}.png",
+            std::process::id()
+        ));
+        let options = args(&[
+            "--frames",
+            "4",
+            "--screenshot",
+            path.to_str().unwrap(),
+            "--size",
+            "160x90",
+            "--sky",
+            "gradient",
+            "--no-ocean",
+        ])
+        .unwrap();
+        let mut app = build_app(&options);
+        run_headless(&mut app, &options).unwrap();
+        let world = app.world_mut();
+        assert!(world.get_resource::<OceanSettings>().is_none());
+        assert!(world.get_resource::<OceanWaves>().is_none());
+        assert_eq!(world.query::<&OceanSurface>().iter(world).count(), 0);
+        // The scene is there: the sky (with its cubemap once loaded), the sun, fog and bloom.
+        let mut cameras = world.query::<(&OceanSky, Has<DistanceFog>, Has<Bloom>)>();
+        let (sky, fog, bloom) = cameras.single(world).unwrap();
+        assert!(matches!(sky, OceanSky::Equirectangular { .. }) && fog && bloom);
+        assert_eq!(world.query::<&Sun>().iter(world).count(), 1);
+        let image = image::open(&path).expect("the screenshot").to_rgba8();
+        let luma: Vec<f64> = (0..90)
+            .map(|y| {
+                let p = image.get_pixel(80, y);
+                0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])
+            })
+            .collect();
+        let spread = luma.iter().copied().fold(f64::MIN, f64::max)
+            - luma.iter().copied().fold(f64::MAX, f64::min);
+        assert!(spread > 10.0, "the baseline is flat: luma spread {spread}");
         let _ = std::fs::remove_file(&path);
     }
 }
