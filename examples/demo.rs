@@ -673,8 +673,9 @@ fn apply_scene(
 #[cfg(test)]
 mod tests {
     //! The demo's arguments, its sun, and its app (scene, camera, `OceanEguiPlugin` panel) run
-    //! headless for some frames, also without the ocean (`--no-ocean`, the baseline) (this example
-    //! is a test target: `cargo test --example demo`).
+    //! headless for some frames, also without the ocean (`--no-ocean`, the baseline), and at
+    //! ultra quality with wave queries under a watchdog (this example is a test target:
+    //! `cargo test --example demo`).
 
     use super::*;
     use bevy_ocean::{gui::OceanEguiState, settings::OceanSettings};
@@ -887,5 +888,88 @@ mod tests {
             - luma.iter().copied().fold(f64::MAX, f64::min);
         assert!(spread > 10.0, "the baseline is flat: luma spread {spread}");
         let _ = std::fs::remove_file(&path);
+    }
+
+    /// Ultra quality (512², the default's three cascades) with the camera sampling the waves
+    /// every frame, three apps one after another: every frame finishes, the background queries
+    /// answer, and a watchdog fails the test binary if a run hangs instead of letting CI wait
+    /// forever (the queries once blocked a frame on Bevy's task pools).
+    #[test]
+    fn ultra_quality_with_wave_queries_runs_repeatedly_within_a_time_limit() {
+        use std::sync::{
+            Arc,
+            atomic::{AtomicU32, Ordering},
+            mpsc,
+        };
+        // Lavapipe renders an ultra frame in about a second on two cores; a hung run never ends.
+        const LIMIT: std::time::Duration = std::time::Duration::from_secs(900);
+        const RUNS: u32 = 3;
+        const FRAMES: u32 = 15;
+        let progress = Arc::new(AtomicU32::new(0));
+        let (done, finished) = mpsc::channel::<()>();
+        let watched = Arc::clone(&progress);
+        let watchdog = std::thread::spawn(move || {
+            if finished.recv_timeout(LIMIT) == Err(mpsc::RecvTimeoutError::Timeout) {
+                let frame = watched.load(Ordering::SeqCst);
+                eprintln!(
+                    "ultra_quality_with_wave_queries: not done after {LIMIT:?} (run {}, frame {}): \
+                     a frame hangs",
+                    frame / 1000,
+                    frame % 1000
+                );
+                std::process::abort();
+            }
+        });
+        for run in 0..RUNS {
+            let path = std::env::temp_dir().join(format!(
+                "bevy_ocean_demo_ultra_{run}_{}.png",
+                std::process::id()
+            ));
+            let options = args(&[
+                "--frames",
+                &FRAMES.to_string(),
+                "--screenshot",
+                path.to_str().unwrap(),
+                "--size",
+                "64x36",
+                "--sky",
+                "gradient",
+                "--quality",
+                "ultra",
+            ])
+            .unwrap();
+            let mut app = build_app(&options);
+            let counter = Arc::clone(&progress);
+            app.add_systems(Last, move || {
+                counter.fetch_add(1, Ordering::SeqCst);
+            });
+            progress.store(run * 1000, Ordering::SeqCst);
+            let start = std::time::Instant::now();
+            run_headless(&mut app, &options).unwrap();
+            println!(
+                "run {run}: {FRAMES} frames in {:.1} s",
+                start.elapsed().as_secs_f64()
+            );
+            let world = app.world();
+            let settings = world.resource::<OceanSettings>();
+            // Ultra: 512², and up to four cascades of the user's (the default's three).
+            let cascades = OceanSettings::default().cascades.len();
+            assert_eq!(
+                (settings.fft_size, settings.cascades.len()),
+                (512, cascades)
+            );
+            // The camera (3.6 m above the sea) sampled every frame, and the background
+            // evaluation answered.
+            let waves = world.resource::<OceanWaves>();
+            assert!(waves.is_evaluating(), "run {run}: the queries stopped");
+            assert!(
+                waves.fields().is_some() && waves.stats().evaluations > 0,
+                "run {run}: no fields evaluated in {FRAMES} frames"
+            );
+            assert_eq!(progress.load(Ordering::SeqCst), run * 1000 + FRAMES);
+            let _ = std::fs::remove_file(&path);
+        }
+        drop(done);
+        watchdog.join().unwrap();
     }
 }
