@@ -291,20 +291,11 @@ struct UserCascades {
 /// from the newest batch (the other FFT algorithm's, the initial spectrum's, a skipped
 /// simulation's) are left out.
 pub fn ocean_pass_times_ms(store: &DiagnosticsStore) -> Vec<(String, f64)> {
-    let newest = store
-        .iter()
-        .filter(|d| d.path().as_str().starts_with("render/"))
-        .filter_map(|d| d.measurement().map(|m| m.time))
-        .max();
+    let newest = newest_render_time(store);
     let mut passes: Vec<(String, f64)> = store
         .iter()
         .filter_map(|d| {
-            let pass = d
-                .path()
-                .as_str()
-                .strip_prefix(STEP_SPAN_PATH)?
-                .strip_prefix('/')?
-                .strip_suffix("/elapsed_gpu")?;
+            let pass = ocean_pass_of(d.path().as_str())?;
             (Some(d.measurement()?.time) == newest).then_some(())?;
             Some((pass.to_string(), d.smoothed()?))
         })
@@ -315,22 +306,54 @@ pub fn ocean_pass_times_ms(store: &DiagnosticsStore) -> Vec<(String, f64)> {
 
 /// The ocean simulation's GPU time per frame, ms: the sum of [`ocean_pass_times_ms`] without
 /// the initial spectrum (it runs only on changes), or the whole step's span where passes are not
-/// timed ([`crate::sim::OceanPassTiming::Step`]); None when nothing was measured.
+/// timed ([`crate::sim::OceanPassTiming::Step`]); None when nothing was measured. Allocates
+/// nothing (the quality controller reads it every frame).
 pub fn ocean_gpu_time_ms(store: &DiagnosticsStore) -> Option<f64> {
-    let passes = ocean_pass_times_ms(store);
-    let per_frame: Vec<f64> = passes
-        .iter()
-        .filter(|(pass, _)| pass != OceanPass::InitialSpectrum.name())
-        .map(|(_, ms)| *ms)
-        .collect();
-    if !per_frame.is_empty() {
-        return Some(per_frame.iter().sum());
+    let newest = newest_render_time(store);
+    let mut per_frame: Option<f64> = None;
+    for diagnostic in store.iter() {
+        let Some(pass) = ocean_pass_of(diagnostic.path().as_str()) else {
+            continue;
+        };
+        if pass == OceanPass::InitialSpectrum.name()
+            || diagnostic.measurement().map(|m| m.time) != newest
+        {
+            continue;
+        }
+        if let Some(ms) = diagnostic.smoothed() {
+            *per_frame.get_or_insert(0.0) += ms;
+        }
+    }
+    if per_frame.is_some() {
+        return per_frame;
     }
     // `OceanPassTiming::Step`: only the span around the whole step.
     store
         .iter()
-        .find(|d| d.path().as_str() == format!("{STEP_SPAN_PATH}/elapsed_gpu"))
+        .find(|d| {
+            d.path()
+                .as_str()
+                .strip_prefix(STEP_SPAN_PATH)
+                .is_some_and(|rest| rest == "/elapsed_gpu")
+        })
         .and_then(bevy::diagnostic::Diagnostic::smoothed)
+}
+
+/// The instant of the newest render diagnostic: Bevy stamps every render diagnostic of a frame
+/// with the same one.
+fn newest_render_time(store: &DiagnosticsStore) -> Option<bevy::platform::time::Instant> {
+    store
+        .iter()
+        .filter(|d| d.path().as_str().starts_with("render/"))
+        .filter_map(|d| d.measurement().map(|m| m.time))
+        .max()
+}
+
+/// The ocean pass a diagnostic path `render/ocean/<pass>/elapsed_gpu` times, if it is one.
+fn ocean_pass_of(path: &str) -> Option<&str> {
+    path.strip_prefix(STEP_SPAN_PATH)?
+        .strip_prefix('/')?
+        .strip_suffix("/elapsed_gpu")
 }
 
 fn apply_ocean_quality(
@@ -345,10 +368,16 @@ fn apply_ocean_quality(
     let Some(mut controller) = controller else {
         return;
     };
+    let first = user.applied.is_none();
+    let limits_changed = limits.as_ref().is_some_and(Res::is_changed);
     // Cascades that differ from the ones last written are the user's: remember them all, so a
     // higher level restores those a lower one dropped. An edit of the kept ones (same count)
-    // keeps the dropped ones behind them.
-    if let Some(applied) = &user.applied
+    // keeps the dropped ones behind them. Settings nobody wrote since the last frame hold the
+    // cascades last written.
+    if first {
+        user.user = settings.cascades.clone();
+    } else if settings.is_changed()
+        && let Some(applied) = &user.applied
         && *applied != settings.cascades
     {
         user.user = if settings.cascades.len() == applied.len() && !applied.is_empty() {
@@ -358,15 +387,14 @@ fn apply_ocean_quality(
         } else {
             settings.cascades.clone()
         };
-    } else if user.applied.is_none() {
-        user.user = settings.cascades.clone();
     }
-    // Only fresh timings of a simulation that runs (an unseen ocean measures nothing).
+    // Only fresh timings of a simulation that runs (an unseen ocean measures nothing), and only
+    // for the automatic controller (a fixed level reads none).
     let simulating = demand.is_none_or(|d| d.simulate);
     let measured = diagnostics
         .as_deref()
-        .and_then(ocean_gpu_time_ms)
-        .filter(|_| simulating);
+        .filter(|_| controller.enabled && simulating)
+        .and_then(ocean_gpu_time_ms);
     let cascades = user.user.len();
     // Deciding touches the controller's timers every frame: mark it changed only on a new level.
     let before = controller.level;
@@ -375,6 +403,11 @@ fn apply_ocean_quality(
         .decide(measured, time.elapsed_secs_f64(), cascades);
     if controller.level != before {
         controller.set_changed();
+    }
+    // The settings hold the level's values unless the level, the controller, the settings or
+    // the device changed since the last frame: then nothing is cloned or compared.
+    if !first && !controller.is_changed() && !settings.is_changed() && !limits_changed {
+        return;
     }
     let max_fft_size = limits.map_or(crate::fft::MAX_FFT_SIZE, |l| l.max_fft_size);
     let mut wanted = settings.clone();
@@ -496,6 +529,43 @@ mod tests {
             app.world().resource_ref::<OceanSettings>().last_changed(),
             tick
         );
+    }
+
+    /// A controller inserted while the app runs (the panel's button) takes the user's cascades
+    /// as they are, and frames without a change touch neither the settings nor the controller
+    /// (change detection stays quiet, nothing is cloned or re-applied).
+    #[test]
+    fn a_controller_inserted_later_applies_its_level_then_stays_quiet() {
+        let mut app = App::new();
+        app.init_resource::<Time<Real>>()
+            .init_resource::<OceanSettings>()
+            .add_plugins(OceanQualityPlugin);
+        app.update();
+        app.update();
+        let full = OceanSettings::default().cascades;
+        app.insert_resource(OceanQualityController::fixed(OceanQuality::Low));
+        app.update();
+        let s = app.world().resource::<OceanSettings>();
+        assert_eq!((s.fft_size, s.cascades.len()), (64, 2));
+        app.world_mut()
+            .resource_mut::<OceanQualityController>()
+            .level = OceanQuality::High;
+        app.update();
+        let s = app.world().resource::<OceanSettings>();
+        assert_eq!((s.fft_size, &s.cascades), (256, &full));
+        let ticks = |app: &App| {
+            (
+                app.world().resource_ref::<OceanSettings>().last_changed(),
+                app.world()
+                    .resource_ref::<OceanQualityController>()
+                    .last_changed(),
+            )
+        };
+        let before = ticks(&app);
+        for _ in 0..3 {
+            app.update();
+        }
+        assert_eq!(ticks(&app), before);
     }
 
     #[test]
