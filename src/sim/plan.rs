@@ -87,9 +87,18 @@ pub struct OceanStepInput<'a> {
 /// pending; every cascade is updated on a spectrum change and on the step that clears foam;
 /// else those the demand marks (the first always), at most `cascades_per_frame` of them (0:
 /// all), the most stale first.
-pub fn plan_step(state: &mut OceanStepState, input: OceanStepInput) -> OceanStepPlan {
+///
+/// The plan is written into `plan` (last frame's): its cascade list is reused, so a frame
+/// allocates nothing.
+pub fn plan_step(state: &mut OceanStepState, input: OceanStepInput, plan: &mut OceanStepPlan) {
+    let mut cascades = std::mem::take(&mut plan.cascades);
+    cascades.clear();
+    *plan = OceanStepPlan {
+        cascades,
+        ..default()
+    };
     if !input.simulate || !input.ready {
-        return OceanStepPlan::default();
+        return;
     }
     let settings = &input.sea.settings;
     let foam = &settings.foam;
@@ -97,46 +106,43 @@ pub fn plan_step(state: &mut OceanStepState, input: OceanStepInput) -> OceanStep
     let clear_foam = !foam.enabled && state.foam_written;
     let force_all = initial_spectrum || clear_foam;
     let count = (input.sea.cascade_count() as usize).min(MAX_CASCADES);
-    let mut chosen: Vec<usize> = (0..count)
-        .filter(|&c| force_all || c == 0 || input.needed_cascades & (1 << c) != 0)
-        .collect();
+    let mut candidates = [0usize; MAX_CASCADES];
+    let mut len = 0;
+    for c in 0..count {
+        if force_all || c == 0 || input.needed_cascades & (1 << c) != 0 {
+            candidates[len] = c;
+            len += 1;
+        }
+    }
     let quota = settings.cascades_per_frame as usize;
     let now = input.now;
-    if !force_all && quota > 0 && quota < chosen.len() {
+    if !force_all && quota > 0 && quota < len {
         // Longest wait first; never updated counts as forever; ties by index.
         let wait = |c: usize| state.cascade_times[c].map_or(f64::INFINITY, |t| (now - t).abs());
-        chosen.sort_by(|&a, &b| wait(b).total_cmp(&wait(a)).then(a.cmp(&b)));
-        chosen.truncate(quota);
-        chosen.sort_unstable();
+        candidates[..len].sort_by(|&a, &b| wait(b).total_cmp(&wait(a)).then(a.cmp(&b)));
+        len = quota;
+        candidates[..len].sort_unstable();
     }
     let cap = (MAX_FOAM_STEP_DECAYS / f64::from(foam.decay)).max(input.delta.abs());
-    let cascades: Vec<(u32, f64)> = chosen
-        .into_iter()
-        .map(|c| {
-            let elapsed = state.cascade_times[c].map_or(input.delta, |last| now - last);
-            state.cascade_times[c] = Some(now);
-            (c as u32, elapsed.clamp(-cap, cap))
-        })
-        .collect();
-    let write_foam = !cascades.is_empty() && (foam.enabled || clear_foam);
-    let mut foam_step = 0.0;
-    if !cascades.is_empty() {
+    plan.cascades.extend(candidates[..len].iter().map(|&c| {
+        let elapsed = state.cascade_times[c].map_or(input.delta, |last| now - last);
+        state.cascade_times[c] = Some(now);
+        (c as u32, elapsed.clamp(-cap, cap))
+    }));
+    let updated = !plan.cascades.is_empty();
+    plan.write_foam = updated && (foam.enabled || clear_foam);
+    if updated {
         state.foam_written = foam.enabled;
     }
-    if write_foam {
-        foam_step = state
+    if plan.write_foam {
+        plan.foam_step = state
             .foam_time
             .map_or(input.delta, |last| now - last)
             .clamp(-cap, cap);
         state.foam_time = Some(now);
     }
-    OceanStepPlan {
-        initial_spectrum,
-        write_foam,
-        foam_step,
-        field_count: input.sea.packed_field_count,
-        cascades,
-    }
+    plan.initial_spectrum = initial_spectrum;
+    plan.field_count = input.sea.packed_field_count;
 }
 
 /// Plans this frame's step ([`plan_step`]), writes the frame uniform, and publishes
@@ -158,7 +164,9 @@ pub fn prepare_ocean_step(
     queue: Res<RenderQueue>,
 ) {
     let (Some(ocean), Some(mut buffers)) = (ocean, buffers) else {
-        *plan = OceanStepPlan::default();
+        if !plan.is_empty() {
+            *plan = OceanStepPlan::default();
+        }
         return;
     };
     let sea = &ocean.sea;
@@ -166,7 +174,7 @@ pub fn prepare_ocean_step(
     let ready = buffers.sea_revision == Some(sea.revision)
         && bind_groups.is_some_and(|groups| groups.is_complete(algorithm))
         && ids.is_some_and(|ids| ids.fft_size == sea.fft_size() && ids.ready(&cache, algorithm));
-    *plan = plan_step(
+    plan_step(
         &mut state,
         OceanStepInput {
             sea,
@@ -176,6 +184,7 @@ pub fn prepare_ocean_step(
             needed_cascades: ocean.needed_cascades,
             ready,
         },
+        &mut plan,
     );
     if !plan.cascades.is_empty() {
         let frame = GpuOceanFrame::new(sea, ocean.clock.seconds, &plan);
@@ -211,6 +220,13 @@ mod tests {
         }
     }
 
+    /// The plan of a step, planned into a new plan.
+    fn fresh_plan(state: &mut OceanStepState, input: OceanStepInput) -> OceanStepPlan {
+        let mut plan = OceanStepPlan::default();
+        plan_step(state, input, &mut plan);
+        plan
+    }
+
     fn pending() -> OceanStepState {
         OceanStepState {
             spectrum_pending: true,
@@ -224,7 +240,7 @@ mod tests {
         let mut state = pending();
         // Not ready, or unseen: nothing runs and the state waits.
         for (ready, simulate) in [(false, true), (true, false)] {
-            let plan = plan_step(
+            let plan = fresh_plan(
                 &mut state,
                 OceanStepInput {
                     simulate,
@@ -235,7 +251,7 @@ mod tests {
             assert!(plan.is_empty());
             assert_eq!(state, pending());
         }
-        let plan = plan_step(&mut state, input(&sea, 1.0));
+        let plan = fresh_plan(&mut state, input(&sea, 1.0));
         assert!(plan.initial_spectrum && plan.write_foam);
         assert_eq!(
             plan.cascades,
@@ -244,11 +260,33 @@ mod tests {
         assert_eq!(plan.field_count, 4);
         assert!(!state.spectrum_pending && state.foam_written);
         // The next step: only the step, each cascade by the time since its update.
-        let plan = plan_step(&mut state, input(&sea, 1.5));
+        let plan = fresh_plan(&mut state, input(&sea, 1.5));
         assert!(!plan.initial_spectrum);
         assert_eq!(plan.cascades, [(0, 0.5), (1, 0.5), (2, 0.5)]);
         // Foam steps from its own last update.
         assert_eq!(plan.foam_step, 0.5);
+    }
+
+    /// Planning into last frame's plan gives what planning into a new one gives, and reuses
+    /// its list.
+    #[test]
+    fn a_reused_plan_is_the_fresh_plan() {
+        let sea = OceanSea::new(&OceanSettings {
+            cascades_per_frame: 2,
+            ..default()
+        });
+        let (mut fresh_state, mut reused_state) = (pending(), pending());
+        let mut reused = OceanStepPlan::default();
+        for frame in 0..8 {
+            let mut step = input(&sea, f64::from(frame) * 0.1);
+            step.simulate = frame != 3;
+            step.needed_cascades = if frame == 5 { 0b001 } else { 0b111 };
+            let fresh = fresh_plan(&mut fresh_state, step);
+            plan_step(&mut reused_state, step, &mut reused);
+            assert_eq!(reused, fresh, "frame {frame}");
+            assert_eq!(reused_state, fresh_state);
+        }
+        assert!(reused.cascades.capacity() >= 2);
     }
 
     #[test]
@@ -258,10 +296,10 @@ mod tests {
             ..default()
         });
         let mut state = pending();
-        plan_step(&mut state, input(&sea, 0.0));
+        fresh_plan(&mut state, input(&sea, 0.0));
         let mut order = Vec::new();
         for frame in 1..=6 {
-            let plan = plan_step(&mut state, input(&sea, f64::from(frame)));
+            let plan = fresh_plan(&mut state, input(&sea, f64::from(frame)));
             assert_eq!(plan.cascades.len(), 1);
             let (c, dt) = plan.cascades[0];
             order.push(c);
@@ -275,8 +313,8 @@ mod tests {
     fn unresolved_cascades_wait_and_resume_with_the_elapsed_time() {
         let sea = OceanSea::default();
         let mut state = pending();
-        plan_step(&mut state, input(&sea, 0.0));
-        let plan = plan_step(
+        fresh_plan(&mut state, input(&sea, 0.0));
+        let plan = fresh_plan(
             &mut state,
             OceanStepInput {
                 needed_cascades: 0b001,
@@ -284,12 +322,12 @@ mod tests {
             },
         );
         assert_eq!(plan.cascades, [(0, 0.1)]);
-        let plan = plan_step(&mut state, input(&sea, 0.3));
+        let plan = fresh_plan(&mut state, input(&sea, 0.3));
         let cascades: Vec<u32> = plan.cascades.iter().map(|&(c, _)| c).collect();
         assert_eq!(cascades, [0, 1, 2]);
         assert!((plan.cascades[1].1 - 0.3).abs() < 1e-12);
         // A long pause is capped at five decay times.
-        let plan = plan_step(&mut state, input(&sea, 1e6));
+        let plan = fresh_plan(&mut state, input(&sea, 1e6));
         let cap = MAX_FOAM_STEP_DECAYS / f64::from(sea.settings.foam.decay);
         assert!(plan.cascades.iter().all(|&(_, dt)| dt == cap));
         assert_eq!(plan.foam_step, cap);
@@ -300,14 +338,14 @@ mod tests {
         let mut settings = OceanSettings::default();
         let sea = OceanSea::new(&settings);
         let mut state = pending();
-        plan_step(&mut state, input(&sea, 0.0));
+        fresh_plan(&mut state, input(&sea, 0.0));
         settings.foam.enabled = false;
         settings.cascades_per_frame = 1;
         let sea = OceanSea::new(&settings);
-        let clear = plan_step(&mut state, input(&sea, 0.1));
+        let clear = fresh_plan(&mut state, input(&sea, 0.1));
         assert!(clear.write_foam);
         assert_eq!(clear.cascades.len(), 3, "every cascade is cleared");
-        let after = plan_step(&mut state, input(&sea, 0.2));
+        let after = fresh_plan(&mut state, input(&sea, 0.2));
         assert!(!after.write_foam);
         assert_eq!(after.cascades.len(), 1);
     }
