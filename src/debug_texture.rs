@@ -246,7 +246,7 @@ fn update_debug_texture_image(
 }
 
 /// The uniform of `debug_texture.wgsl`.
-#[derive(Clone, Copy, Debug, Default, ShaderType)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 struct GpuDebugTexture {
     n: u32,
     cascade: u32,
@@ -305,9 +305,19 @@ struct DebugTextureBindGroup {
     bind_group: BindGroup,
     n: u32,
     uniform: UniformBuffer<GpuDebugTexture>,
+    /// What the bind group binds: the source texture, the h₀ buffer, the image.
+    key: (TextureViewId, BufferId, TextureViewId),
 }
 
-/// Writes the uniform and binds the chosen texture, the h₀ buffer and the image.
+/// Drops the bind group (nothing is drawn), queueing a command only when there is one.
+fn drop_debug_bind_group(commands: &mut Commands, existing: Option<&DebugTextureBindGroup>) {
+    if existing.is_some() {
+        commands.remove_resource::<DebugTextureBindGroup>();
+    }
+}
+
+/// Writes the uniform and binds the chosen texture, the h₀ buffer and the image: only when one
+/// of them changes (a frame that shows the same texture the same way writes nothing).
 #[expect(
     clippy::too_many_arguments,
     reason = "a prepare system takes what it binds"
@@ -328,6 +338,7 @@ fn prepare_debug_texture(
     let (Some(debug), Some(ocean), Some(buffers), Some(pipeline)) =
         (debug, ocean, buffers, pipeline)
     else {
+        drop_debug_bind_group(&mut commands, existing.as_deref());
         return;
     };
     let request = &*debug;
@@ -338,7 +349,7 @@ fn prepare_debug_texture(
         || buffers.foam_size != images.foam_size
         || request.cascade >= images.cascades
     {
-        commands.remove_resource::<DebugTextureBindGroup>();
+        drop_debug_bind_group(&mut commands, existing.as_deref());
         return;
     }
     let source = match request.source {
@@ -348,12 +359,12 @@ fn prepare_debug_texture(
     };
     let (Some(source), Some(target)) = (gpu_images.get(source), gpu_images.get(&request.image))
     else {
-        commands.remove_resource::<DebugTextureBindGroup>();
+        drop_debug_bind_group(&mut commands, existing.as_deref());
         return;
     };
     let n = request.source.size(images);
     if target.texture_descriptor.size.width != n {
-        commands.remove_resource::<DebugTextureBindGroup>();
+        drop_debug_bind_group(&mut commands, existing.as_deref());
         return;
     }
     let value = GpuDebugTexture {
@@ -368,11 +379,23 @@ fn prepare_debug_texture(
         offset: request.offset,
         scale: request.scale,
     };
-    let mut uniform = match existing {
-        Some(mut existing) => std::mem::take(&mut existing.uniform),
-        None => UniformBuffer::default(),
-    };
-    uniform.set(value);
+    let key = (
+        source.texture_view.id(),
+        buffers.h0.id(),
+        target.texture_view.id(),
+    );
+    if let Some(mut existing) = existing
+        && existing.key == key
+        && existing.n == n
+    {
+        // The same bindings: write the uniform only when it changes.
+        if *existing.uniform.get() != value {
+            existing.uniform.set(value);
+            existing.uniform.write_buffer(&device, &queue);
+        }
+        return;
+    }
+    let mut uniform = UniformBuffer::from(value);
     uniform.write_buffer(&device, &queue);
     let Some(binding) = uniform.binding() else {
         return;
@@ -391,6 +414,7 @@ fn prepare_debug_texture(
         bind_group,
         n,
         uniform,
+        key,
     });
 }
 
