@@ -111,6 +111,15 @@ pub struct OceanEguiState {
     debug_texture: Option<(AssetId<Image>, egui::TextureId)>,
     /// The debug texture was on when the panel closed.
     debug_paused: bool,
+    /// The sea state read-out's rows, formatted for one sea revision and texture precision.
+    sea_state: Option<SeaStateRows>,
+}
+
+/// The formatted sea state of one sea revision and texture precision.
+#[derive(Debug)]
+struct SeaStateRows {
+    key: (u64, Option<OceanTexturePrecision>),
+    rows: Vec<(String, String)>,
 }
 
 impl Default for OceanEguiState {
@@ -123,6 +132,7 @@ impl Default for OceanEguiState {
             status: None,
             debug_texture: None,
             debug_paused: false,
+            sea_state: None,
         }
     }
 }
@@ -186,6 +196,14 @@ fn ocean_panel(
         }
     };
     let ctx = contexts.ctx_mut()?;
+    // The sea state's text changes with the sea only: formatted once per revision.
+    let sea_key = (inputs.sea.revision, inputs.precision.as_deref().copied());
+    if state.sea_state.as_ref().is_none_or(|s| s.key != sea_key) {
+        state.sea_state = Some(SeaStateRows {
+            key: sea_key,
+            rows: read_outs::sea_state_rows(&inputs.sea, sea_key.1),
+        });
+    }
 
     let mut edited = settings.clone();
     let mut edited_debug = debug.clone();
@@ -212,11 +230,9 @@ fn ocean_panel(
         .vscroll(true)
         .show(ctx, |ui| {
             read_outs::performance(ui, &inputs);
-            read_outs::sea_state(
-                ui,
-                &inputs.sea,
-                inputs.precision.as_ref().map(|p| format!("{:?}", **p)),
-            );
+            if let Some(sea_state) = &state.sea_state {
+                read_outs::sea_state(ui, &sea_state.rows);
+            }
             files::presets(ui, &mut state, &mut edited);
             edited_quality = quality::quality_panel(ui, quality.as_deref(), &mut commands, &inputs);
             ocean_settings_editor(ui, &mut edited, &editor);

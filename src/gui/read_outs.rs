@@ -7,6 +7,7 @@ use super::{PanelInputs, widgets::section};
 use crate::{
     quality::{ocean_gpu_time_ms, ocean_pass_times_ms},
     sea::OceanSea,
+    sim::OceanTexturePrecision,
 };
 
 /// Frame rate and the GPU time of every ocean pass.
@@ -56,85 +57,116 @@ pub(super) fn performance(ui: &mut Ui, inputs: &PanelInputs) {
     });
 }
 
-/// The sea state of the derived sea: wave heights, peak, Beaufort, the grid and the bands.
-pub(super) fn sea_state(ui: &mut Ui, sea: &OceanSea, precision: Option<String>) {
+/// The rows of the sea state section: wave heights, peak, Beaufort, the grid and the bands of
+/// `sea` (and the texture precision, when known). The panel formats them once per sea
+/// revision, not every frame.
+pub(super) fn sea_state_rows(
+    sea: &OceanSea,
+    precision: Option<OceanTexturePrecision>,
+) -> Vec<(String, String)> {
+    let mut rows = Vec::new();
+    let mut row = |label: &str, value: String| rows.push((label.to_string(), value));
+    row(
+        "significant wave height",
+        format!(
+            "{:.2} m simulated, {:.2} m full spectrum",
+            sea.significant_wave_height, sea.continuous_wave_height
+        ),
+    );
+    row(
+        "  measured ocean",
+        format!(
+            "{:.2} m (Kahma–Calkoen 1992, Pierson–Moskowitz fully developed)",
+            sea.law_wave_height
+        ),
+    );
+    row(
+        "mean-square slope",
+        format!(
+            "{:.4} ({:.4} simulated + {:.4} roughness)",
+            sea.rendered_slope_variance(),
+            sea.simulated_slope_variance,
+            sea.unresolved_slope_variance
+        ),
+    );
+    row(
+        "  measured ocean",
+        format!("{:.4} (Cox & Munk 1954)", sea.cox_munk_slope_variance()),
+    );
+    row(
+        "whitecaps, measured",
+        format!(
+            "{:.2} % of the sea (Monahan & O'Muircheartaigh 1980)",
+            100.0 * sea.monahan_whitecap_fraction()
+        ),
+    );
+    row(
+        "peak enhancement γ",
+        format!("{:.2}", sea.spectrum.jonswap.gamma),
+    );
+    row("peak period", format!("{:.1} s", sea.peak_period));
+    row("peak wavelength", format!("{:.1} m", sea.peak_wavelength));
+    row("Beaufort", format!("{}", sea.beaufort()));
+    row(
+        "grid",
+        format!("N = {}, {} cascade(s)", sea.fft_size(), sea.cascade_count()),
+    );
+    for (i, (band, longest)) in sea.bands.iter().zip(&sea.longest_wavelengths).enumerate() {
+        let longest = if longest.is_finite() {
+            format!("{longest:.2} m")
+        } else {
+            "∞".into()
+        };
+        row(
+            &format!("cascade {i}"),
+            format!(
+                "tile {:.1} m, waves {longest} – {:.2} m",
+                band.tile_length,
+                std::f64::consts::TAU / band.k_max
+            ),
+        );
+    }
+    if let Some(precision) = precision {
+        row(
+            "texture precision",
+            format!("{precision:?} (chosen at start-up)"),
+        );
+    }
+    rows
+}
+
+/// The sea state section, from [`sea_state_rows`].
+pub(super) fn sea_state(ui: &mut Ui, rows: &[(String, String)]) {
     section(ui, "Sea state", true, |ui| {
         egui::Grid::new("ocean_sea_state")
             .num_columns(2)
             .show(ui, |ui| {
-                let mut row = |label: &str, value: String| {
+                for (label, value) in rows {
                     ui.label(label);
                     ui.label(value);
                     ui.end_row();
-                };
-                row(
-                    "significant wave height",
-                    format!(
-                        "{:.2} m simulated, {:.2} m full spectrum",
-                        sea.significant_wave_height, sea.continuous_wave_height
-                    ),
-                );
-                row(
-                    "  measured ocean",
-                    format!(
-                        "{:.2} m (Kahma–Calkoen 1992, Pierson–Moskowitz fully developed)",
-                        sea.law_wave_height
-                    ),
-                );
-                row(
-                    "mean-square slope",
-                    format!(
-                        "{:.4} ({:.4} simulated + {:.4} roughness)",
-                        sea.rendered_slope_variance(),
-                        sea.simulated_slope_variance,
-                        sea.unresolved_slope_variance
-                    ),
-                );
-                row(
-                    "  measured ocean",
-                    format!("{:.4} (Cox & Munk 1954)", sea.cox_munk_slope_variance()),
-                );
-                row(
-                    "whitecaps, measured",
-                    format!(
-                        "{:.2} % of the sea (Monahan & O'Muircheartaigh 1980)",
-                        100.0 * sea.monahan_whitecap_fraction()
-                    ),
-                );
-                row(
-                    "peak enhancement γ",
-                    format!("{:.2}", sea.spectrum.jonswap.gamma),
-                );
-                row("peak period", format!("{:.1} s", sea.peak_period));
-                row("peak wavelength", format!("{:.1} m", sea.peak_wavelength));
-                row("Beaufort", format!("{}", sea.beaufort()));
-                row(
-                    "grid",
-                    format!("N = {}, {} cascade(s)", sea.fft_size(), sea.cascade_count()),
-                );
-                for (i, (band, longest)) in
-                    sea.bands.iter().zip(&sea.longest_wavelengths).enumerate()
-                {
-                    let longest = if longest.is_finite() {
-                        format!("{longest:.2} m")
-                    } else {
-                        "∞".into()
-                    };
-                    row(
-                        &format!("cascade {i}"),
-                        format!(
-                            "tile {:.1} m, waves {longest} – {:.2} m",
-                            band.tile_length,
-                            std::f64::consts::TAU / band.k_max
-                        ),
-                    );
-                }
-                if let Some(precision) = precision {
-                    row(
-                        "texture precision",
-                        format!("{precision} (chosen at start-up)"),
-                    );
                 }
             });
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sea_state_has_a_row_per_cascade_and_the_precision() {
+        let sea = OceanSea::default();
+        let rows = sea_state_rows(&sea, Some(OceanTexturePrecision::Full));
+        let labels: Vec<&str> = rows.iter().map(|(label, _)| label.as_str()).collect();
+        assert_eq!(labels[0], "significant wave height");
+        for i in 0..sea.bands.len() {
+            assert!(
+                labels.contains(&format!("cascade {i}").as_str()),
+                "{labels:?}"
+            );
+        }
+        assert_eq!(rows.last().unwrap().1, "Full (chosen at start-up)");
+        assert_eq!(sea_state_rows(&sea, None).len(), rows.len() - 1);
+    }
 }
