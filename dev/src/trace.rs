@@ -522,14 +522,24 @@ pub struct SystemRow {
     pub run_ms: f64,
     /// Median self time of one run, ms (a run the OS preempted is long; the median is not).
     pub median_run_ms: f64,
+    /// Applications of its commands per counted frame.
+    pub applies: f64,
     /// Mean self time of its commands per counted frame, ms.
     pub commands_ms: f64,
+    /// Median self time of one application of its commands, ms.
+    pub median_commands_ms: f64,
 }
 
 impl SystemRow {
     /// Run and commands, ms per frame.
     pub fn total_ms(&self) -> f64 {
         self.run_ms + self.commands_ms
+    }
+
+    /// Run and commands from the medians, ms per frame: robust to the runs a loaded machine
+    /// preempts.
+    pub fn typical_ms(&self) -> f64 {
+        self.runs * self.median_run_ms + self.applies * self.median_commands_ms
     }
 }
 
@@ -697,8 +707,9 @@ fn summarise(reader: Reader, skip_frames: usize, app_crates: &[String]) -> Resul
         }
         assigned.push((*span, world));
     }
-    // Per world and system: the self time of every run, and of its commands.
-    let mut totals: HashMap<(World, u32), (Vec<f64>, f64)> = HashMap::new();
+    // Per world and system: the self time of every run, and of every application of its
+    // commands.
+    let mut totals: HashMap<(World, u32), (Vec<f64>, Vec<f64>)> = HashMap::new();
     for (span, world) in assigned {
         if !in_counted_frame(span.start) {
             continue;
@@ -710,7 +721,7 @@ fn summarise(reader: Reader, skip_frames: usize, app_crates: &[String]) -> Resul
         };
         let entry = totals.entry((world, span.system)).or_default();
         if span.commands {
-            entry.1 += span.self_time;
+            entry.1.push(span.self_time);
         } else {
             entry.0.push(span.self_time);
         }
@@ -718,17 +729,28 @@ fn summarise(reader: Reader, skip_frames: usize, app_crates: &[String]) -> Resul
     let per_frame = |us: f64| us / 1000.0 / counted as f64;
     let mut systems: Vec<SystemRow> = totals
         .into_iter()
-        .map(|((world, system), (mut runs, commands))| {
+        .map(|((world, system), (mut runs, mut commands))| {
             let name = reader.labels[system as usize].clone();
-            runs.sort_by(f64::total_cmp);
+            let sum = |times: &[f64]| times.iter().fold(0.0, |sum, us| sum + us);
+            let median = |times: &mut Vec<f64>| {
+                times.sort_by(f64::total_cmp);
+                let n = times.len();
+                match n {
+                    0 => 0.0,
+                    _ if n % 2 == 1 => times[n / 2] / 1000.0,
+                    _ => (times[n / 2 - 1] + times[n / 2]) / 2000.0,
+                }
+            };
             SystemRow {
                 world,
                 group: group_of(&name, app_crates),
-                name,
                 runs: runs.len() as f64 / counted as f64,
-                run_ms: per_frame(runs.iter().fold(0.0, |sum, us| sum + us)),
-                median_run_ms: runs.get(runs.len() / 2).map_or(0.0, |us| us / 1000.0),
-                commands_ms: per_frame(commands),
+                run_ms: per_frame(sum(&runs)),
+                median_run_ms: median(&mut runs),
+                applies: commands.len() as f64 / counted as f64,
+                commands_ms: per_frame(sum(&commands)),
+                median_commands_ms: median(&mut commands),
+                name,
             }
         })
         .collect();
@@ -785,11 +807,19 @@ impl Profile {
     /// The sum of the systems' times of `world` (all worlds: None) and `group` (all: None), ms
     /// per frame, and how many systems.
     pub fn total(&self, world: Option<World>, group: Option<Group>) -> (f64, usize) {
+        let (ms, _, n) = self.totals(world, group);
+        (ms, n)
+    }
+
+    /// [`Self::total`] with the sum of [`SystemRow::typical_ms`] beside it.
+    pub fn totals(&self, world: Option<World>, group: Option<Group>) -> (f64, f64, usize) {
         let rows = self
             .systems
             .iter()
             .filter(|r| world.is_none_or(|w| r.world == w) && group.is_none_or(|g| r.group == g));
-        rows.fold((0.0, 0), |(ms, n), r| (ms + r.total_ms(), n + 1))
+        rows.fold((0.0, 0.0, 0), |(ms, typical, n), r| {
+            (ms + r.total_ms(), typical + r.typical_ms(), n + 1)
+        })
     }
 
     /// The profile as Markdown: the frame, the totals per world and group, every system, the
@@ -817,56 +847,53 @@ impl Profile {
         let _ = writeln!(
             out,
             "Systems: mean CPU time per frame, ms: each run's self time (the systems, commands \
-             and schedules nested in it subtracted) plus its commands (`system_commands`); the \
-             median of one run's self time beside it. Systems run on several threads at once: \
-             the sums are CPU time, not wall time; a run the OS preempts counts its wait.\n"
+             and schedules nested in it subtracted) plus its commands (`system_commands`). \
+             Typical: the same from the median run and the median application of its commands \
+             (a run the OS preempts counts its wait in the mean, not in the median). Systems run \
+             on several threads at once: the sums are CPU time, not wall time.\n"
         );
         let _ = writeln!(out, "### Totals\n");
-        let _ = writeln!(out, "| world | group | systems | ms per frame |");
-        let _ = writeln!(out, "| --- | --- | ---: | ---: |");
+        let _ = writeln!(
+            out,
+            "| world | group | systems | ms per frame | typical ms per frame |"
+        );
+        let _ = writeln!(out, "| --- | --- | ---: | ---: | ---: |");
         let mut worlds: Vec<World> = self.systems.iter().map(|r| r.world).collect();
         worlds.dedup();
+        let mut line = |world: String, group: String, (ms, typical, n): (f64, f64, usize)| {
+            let _ = writeln!(out, "| {world} | {group} | {n} | {ms:.4} | {typical:.4} |");
+        };
         for &world in &worlds {
             for group in Group::ALL {
-                let (ms, n) = self.total(Some(world), Some(group));
-                if n > 0 {
-                    let _ = writeln!(
-                        out,
-                        "| {} | {} | {n} | {ms:.4} |",
-                        world.label(),
-                        group.label()
-                    );
+                let totals = self.totals(Some(world), Some(group));
+                if totals.2 > 0 {
+                    line(world.label().into(), group.label().into(), totals);
                 }
             }
-            let (ms, n) = self.total(Some(world), None);
-            let _ = writeln!(
-                out,
-                "| **{}** | **all** | {n} | **{ms:.4}** |",
-                world.label()
-            );
+            let totals = self.totals(Some(world), None);
+            line(format!("**{}**", world.label()), "**all**".into(), totals);
         }
         for group in Group::ALL {
-            let (ms, n) = self.total(None, Some(group));
-            if n > 0 {
-                let _ = writeln!(out, "| both | {} | {n} | {ms:.4} |", group.label());
+            let totals = self.totals(None, Some(group));
+            if totals.2 > 0 {
+                line("both".into(), group.label().into(), totals);
             }
         }
-        let (ms, n) = self.total(None, None);
-        let _ = writeln!(out, "| **both** | **all** | {n} | **{ms:.4}** |");
+        line("**both**".into(), "**all**".into(), self.totals(None, None));
         let _ = writeln!(out, "\n### Systems\n");
         let _ = writeln!(
             out,
             "| world | group | system | runs per frame | run ms | commands ms | total ms | \
-             median run ms |"
+             median run ms | typical ms |"
         );
         let _ = writeln!(
             out,
-            "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |"
+            "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"
         );
         for row in &self.systems {
             let _ = writeln!(
                 out,
-                "| {} | {} | `{}` | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} |",
+                "| {} | {} | `{}` | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |",
                 row.world.label(),
                 row.group.label(),
                 row.name,
@@ -875,6 +902,7 @@ impl Profile {
                 row.commands_ms,
                 row.total_ms(),
                 row.median_run_ms,
+                row.typical_ms(),
             );
         }
         let _ = writeln!(
@@ -1089,7 +1117,7 @@ mod tests {
         assert!((extract_schedule.wall_ms - 0.019).abs() < 1e-9);
         let text = profile.markdown("test");
         assert!(
-            text.contains("| main | bevy_ocean | 4 | 0.1300 |"),
+            text.contains("| main | bevy_ocean | 4 | 0.1300 | 0.1300 |"),
             "{text}"
         );
         assert!(text.contains("| **both** | **all** | 10 |"), "{text}");
