@@ -65,7 +65,7 @@ pub fn radices(n: u32) -> Vec<u32> {
     );
     let bits = n.ilog2();
     let mut radices = Vec::new();
-    if bits % 3 != 0 {
+    if !bits.is_multiple_of(3) {
         radices.push(1 << (bits % 3));
     }
     radices.extend(std::iter::repeat_n(ELEMENTS, (bits / 3) as usize));
