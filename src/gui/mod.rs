@@ -119,7 +119,7 @@ pub struct OceanEguiState {
 #[derive(Debug)]
 struct SeaStateRows {
     key: (u64, Option<OceanTexturePrecision>),
-    rows: Vec<(String, String)>,
+    rows: Vec<read_outs::SeaStateRow>,
 }
 
 impl Default for OceanEguiState {

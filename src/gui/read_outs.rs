@@ -32,12 +32,11 @@ pub(super) fn performance(ui: &mut Ui, inputs: &PanelInputs) {
         });
         let passes = ocean_pass_times_ms(store);
         if passes.is_empty() {
-            ui.label(
-                RichText::new(
-                    "GPU time per pass: needs timestamp queries (not reported by this adapter)",
-                )
-                .weak(),
-            );
+            ui.label(RichText::new("GPU time per pass: not reported").weak())
+                .on_hover_text(
+                    "Bevy's render diagnostics time the passes with timestamp queries, which \
+                     this adapter does not have",
+                );
         } else {
             egui::Grid::new("ocean_gpu_times")
                 .num_columns(2)
@@ -57,59 +56,98 @@ pub(super) fn performance(ui: &mut Ui, inputs: &PanelInputs) {
     });
 }
 
-/// The rows of the sea state section: wave heights, peak, Beaufort, the grid and the bands of
-/// `sea` (and the texture precision, when known). The panel formats them once per sea
-/// revision, not every frame.
+/// One row of the sea state section: a label, its value and, for the figures that follow a
+/// published law or need a word of explanation, what the figure is (shown on hover). The values
+/// stay short so that the panel keeps its width in a small window.
+#[derive(Debug)]
+pub(super) struct SeaStateRow {
+    /// The row's label.
+    pub label: String,
+    /// The figure.
+    pub value: String,
+    /// What the figure is, or the law it follows.
+    pub hover: Option<&'static str>,
+}
+
+/// The rows of the sea state section: wave heights, slopes and whitecaps beside the measured
+/// ocean, peak, Beaufort, the grid and the bands of `sea` (and the texture precision, when
+/// known). The panel formats them once per sea revision, not every frame.
 pub(super) fn sea_state_rows(
     sea: &OceanSea,
     precision: Option<OceanTexturePrecision>,
-) -> Vec<(String, String)> {
+) -> Vec<SeaStateRow> {
     let mut rows = Vec::new();
-    let mut row = |label: &str, value: String| rows.push((label.to_string(), value));
+    let mut row = |label: &str, value: String, hover: Option<&'static str>| {
+        rows.push(SeaStateRow {
+            label: label.to_string(),
+            value,
+            hover,
+        });
+    };
     row(
         "significant wave height",
         format!(
-            "{:.2} m simulated, {:.2} m full spectrum",
+            "{:.2} m ({:.2} m full)",
             sea.significant_wave_height, sea.continuous_wave_height
+        ),
+        Some(
+            "4 σ of the simulated cascades' surface; in brackets, of the continuous spectrum \
+             integrated over every wavelength",
         ),
     );
     row(
         "  measured ocean",
-        format!(
-            "{:.2} m (Kahma–Calkoen 1992, Pierson–Moskowitz fully developed)",
-            sea.law_wave_height
+        format!("{:.2} m", sea.law_wave_height),
+        Some(
+            "Kahma & Calkoen (1992) for a fetch-limited sea, Pierson–Moskowitz (1964) when \
+             fully developed",
         ),
     );
     row(
         "mean-square slope",
-        format!(
-            "{:.4} ({:.4} simulated + {:.4} roughness)",
-            sea.rendered_slope_variance(),
-            sea.simulated_slope_variance,
-            sea.unresolved_slope_variance
+        format!("{:.4}", sea.rendered_slope_variance()),
+        Some(
+            "what the material renders: the simulated waves' slopes plus the roughness it adds \
+             for the shorter, unresolved waves",
         ),
     );
     row(
+        "  simulated + roughness",
+        format!(
+            "{:.4} + {:.4}",
+            sea.simulated_slope_variance, sea.unresolved_slope_variance
+        ),
+        None,
+    );
+    row(
         "  measured ocean",
-        format!("{:.4} (Cox & Munk 1954)", sea.cox_munk_slope_variance()),
+        format!("{:.4}", sea.cox_munk_slope_variance()),
+        Some("Cox & Munk (1954), clean surface: 0.003 + 5.12·10⁻³ U₁₀"),
     );
     row(
         "whitecaps, measured",
         format!(
-            "{:.2} % of the sea (Monahan & O'Muircheartaigh 1980)",
+            "{:.2} % of the sea",
             100.0 * sea.monahan_whitecap_fraction()
         ),
+        Some("Monahan & O'Muircheartaigh (1980): W = 3.84·10⁻⁶ U₁₀^3.41"),
     );
     row(
         "peak enhancement γ",
         format!("{:.2}", sea.spectrum.jonswap.gamma),
+        None,
     );
-    row("peak period", format!("{:.1} s", sea.peak_period));
-    row("peak wavelength", format!("{:.1} m", sea.peak_wavelength));
-    row("Beaufort", format!("{}", sea.beaufort()));
+    row("peak period", format!("{:.1} s", sea.peak_period), None);
+    row(
+        "peak wavelength",
+        format!("{:.1} m", sea.peak_wavelength),
+        None,
+    );
+    row("Beaufort", format!("{}", sea.beaufort()), None);
     row(
         "grid",
         format!("N = {}, {} cascade(s)", sea.fft_size(), sea.cascade_count()),
+        None,
     );
     for (i, (band, longest)) in sea.bands.iter().zip(&sea.longest_wavelengths).enumerate() {
         let longest = if longest.is_finite() {
@@ -124,26 +162,34 @@ pub(super) fn sea_state_rows(
                 band.tile_length,
                 std::f64::consts::TAU / band.k_max
             ),
+            None,
         );
     }
     if let Some(precision) = precision {
         row(
             "texture precision",
-            format!("{precision:?} (chosen at start-up)"),
+            format!("{precision:?}"),
+            Some(
+                "chosen at start-up: Full where the device can filter 32-bit float textures, else \
+                 Half (or as the app inserted it)",
+            ),
         );
     }
     rows
 }
 
 /// The sea state section, from [`sea_state_rows`].
-pub(super) fn sea_state(ui: &mut Ui, rows: &[(String, String)]) {
+pub(super) fn sea_state(ui: &mut Ui, rows: &[SeaStateRow]) {
     section(ui, "Sea state", true, |ui| {
         egui::Grid::new("ocean_sea_state")
             .num_columns(2)
             .show(ui, |ui| {
-                for (label, value) in rows {
-                    ui.label(label);
-                    ui.label(value);
+                for row in rows {
+                    ui.label(&row.label);
+                    let value = ui.label(&row.value);
+                    if let Some(hover) = row.hover {
+                        value.on_hover_text(hover);
+                    }
                     ui.end_row();
                 }
             });
@@ -158,7 +204,7 @@ mod tests {
     fn the_sea_state_has_a_row_per_cascade_and_the_precision() {
         let sea = OceanSea::default();
         let rows = sea_state_rows(&sea, Some(OceanTexturePrecision::Full));
-        let labels: Vec<&str> = rows.iter().map(|(label, _)| label.as_str()).collect();
+        let labels: Vec<&str> = rows.iter().map(|row| row.label.as_str()).collect();
         assert_eq!(labels[0], "significant wave height");
         for i in 0..sea.bands.len() {
             assert!(
@@ -166,7 +212,12 @@ mod tests {
                 "{labels:?}"
             );
         }
-        assert_eq!(rows.last().unwrap().1, "Full (chosen at start-up)");
+        assert_eq!(rows.last().unwrap().value, "Full");
+        // Short values keep the panel narrow in a small window (the window test finds the
+        // horizon right of it at 800×450).
+        for row in &rows {
+            assert!(row.value.chars().count() <= 32, "{:?} is long", row.value);
+        }
         assert_eq!(sea_state_rows(&sea, None).len(), rows.len() - 1);
     }
 }
