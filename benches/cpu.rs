@@ -8,7 +8,8 @@ use std::{
 
 use bevy::{math::DVec2, prelude::App};
 use bevy_ocean::{
-    fft::{stockham_inverse, twiddles_f64},
+    fft::{MAX_FFT_SIZE, stockham_inverse, twiddles_f64},
+    quality::OceanQuality,
     query::{OceanWaveQuery, OceanWaves, OceanWavesPlugin},
     reference::ReferenceCascade,
     sea::{OceanSea, OceanSeaPlugin},
@@ -86,41 +87,67 @@ fn queries(c: &mut Criterion) {
     });
 }
 
-/// What a game's frame pays on its main thread for 300 queries through `OceanWaves`: the clock
-/// advances (the plugin starts evaluating the new time in the background), the frame renders
-/// (modelled by a 12 ms sleep), then the game samples. Only the samples are timed.
+/// What a game's frame pays for 300 queries through `OceanWaves` at each quality level: the
+/// clock advances and the app updates (the plugin hands the new time to its background thread),
+/// the frame renders (modelled by a 12 ms sleep), then the game samples. Criterion times the 300
+/// samples on the main thread; printed after each level: the app update's time per frame (the
+/// plugin's system and the sea's, on the main thread) and the background thread's busy time
+/// per frame (`OceanWaves::stats`): their sum is the queries' whole CPU per frame.
 fn frame_queries(c: &mut Criterion) {
-    let mut app = App::new();
-    app.init_resource::<OceanClock>()
-        .insert_resource(OceanSettings::default())
-        .add_plugins((OceanSeaPlugin, OceanWavesPlugin));
-    app.update();
     let points: Vec<DVec2> = (0..300)
         .map(|i| DVec2::new(f64::from(i) * 1.7 - 250.0, f64::from(i % 17) * 9.1))
         .collect();
-    app.world_mut()
-        .resource_mut::<OceanWaves>()
-        .sample(points[0]);
     let mut group = c.benchmark_group("OceanWaves frame");
-    group.sample_size(30);
-    group.bench_function("300 samples on the main thread, new time prefetched", |b| {
-        b.iter_custom(|frames| {
-            let mut total = Duration::ZERO;
-            for _ in 0..frames {
-                app.world_mut().resource_mut::<OceanClock>().seconds += 1.0 / 60.0;
-                app.update();
-                std::thread::sleep(Duration::from_millis(12));
-                let start = Instant::now();
-                black_box(
-                    app.world_mut()
-                        .resource_mut::<OceanWaves>()
-                        .sample_many(&points),
-                );
-                total += start.elapsed();
-            }
-            total
+    group.sample_size(20);
+    for level in OceanQuality::ALL {
+        let mut settings = OceanSettings::default();
+        let full = settings.cascades.clone();
+        level.apply(&mut settings, &full, MAX_FFT_SIZE);
+        let (n, cascades) = (settings.fft_size, settings.cascades.len());
+        let mut app = App::new();
+        app.init_resource::<OceanClock>()
+            .insert_resource(settings)
+            .add_plugins((OceanSeaPlugin, OceanWavesPlugin));
+        app.update();
+        app.world_mut()
+            .resource_mut::<OceanWaves>()
+            .sample(points[0]);
+        let before = app.world().resource::<OceanWaves>().stats();
+        let (mut frames_run, mut updates) = (0u64, Duration::ZERO);
+        let name = format!("300 samples, {level:?} ({cascades}x{n}²)");
+        group.bench_function(&name, |b| {
+            b.iter_custom(|frames| {
+                let mut total = Duration::ZERO;
+                for _ in 0..frames {
+                    let start = Instant::now();
+                    app.world_mut().resource_mut::<OceanClock>().seconds += 1.0 / 60.0;
+                    app.update();
+                    updates += start.elapsed();
+                    std::thread::sleep(Duration::from_millis(12));
+                    let start = Instant::now();
+                    black_box(
+                        app.world_mut()
+                            .resource_mut::<OceanWaves>()
+                            .sample_many(&points),
+                    );
+                    total += start.elapsed();
+                }
+                frames_run += frames;
+                total
+            });
         });
-    });
+        let after = app.world().resource::<OceanWaves>().stats();
+        let evaluations = after.evaluations - before.evaluations;
+        let busy = after.busy_seconds - before.busy_seconds;
+        let frames = frames_run.max(1) as f64;
+        println!(
+            "{name}: update {:.3} ms per frame; background thread {:.3} ms per frame \
+             ({evaluations} evaluations of {:.2} ms over {frames_run} frames)",
+            1e3 * updates.as_secs_f64() / frames,
+            1e3 * busy / frames,
+            1e3 * busy / evaluations.max(1) as f64,
+        );
+    }
     group.finish();
 }
 
