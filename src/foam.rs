@@ -12,9 +12,11 @@
 //! - At each foam texel, each cascade is sampled (trilinear, from its box mips, by hand so the
 //!   CPU mirror is exact) at the level whose texel is the foam texel's size ([`foam_lod`]):
 //!   waves shorter than a foam texel are averaged out. The Jacobian of the sum is
-//!   `J = (1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)²`: folding is a property of the drawn surface (one
-//!   cascade alone rarely folds; design-notes §5).
-//! - Coverage f obeys `df/dt = −ζ f + G max(0, T − J)`, integrated exactly for a constant J over
+//!   `J = (1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)²`: folding is a property of the summed surface (one
+//!   cascade alone rarely folds; design-notes §5). Foam grows from J₁, the Jacobian of the
+//!   physical surface (λ = 1, [`breaking_jacobian`]), not of the drawn one: the choppiness λ
+//!   changes the look, not how much of the sea breaks. The foam texture keeps the drawn J_λ.
+//! - Coverage f obeys `df/dt = −ζ f + G max(0, T − J₁)`, integrated exactly for a constant J over
 //!   each step ([`OceanFoamStep`]), clamped to [0, 1]: the same at any frame rate.
 //!
 //! Calibration (README, *The measured ocean*): with T = 0.78, G = 16/s, ζ = 0.1/s the whitecap
@@ -36,8 +38,8 @@ pub const WHITECAP_COVERAGE: f64 = 0.5;
 
 /// Texels per side of the foam grid over a first tile of `first_tile` metres with cascades of
 /// `fft_size` texels: the power of two nearest (in log) to `first_tile / FOAM_TEXEL`, at most
-/// [`FOAM_PER_FFT_TEXELS`]·N (a low quality level's foam costs no more than its waves: at 64²,
-/// a 128² foam grid of 3.9 m texels), in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
+/// [`FOAM_PER_FFT_TEXELS`]·N (a low quality level's foam stays small: at 64², a 256² grid
+/// over the default 500 m tile), in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
 pub fn foam_grid_size(first_tile: f64, fft_size: u32) -> u32 {
     let cap = (FOAM_PER_FFT_TEXELS * fft_size).clamp(MIN_FOAM_SIZE, MAX_FOAM_SIZE);
     if !positive(first_tile) || !first_tile.is_finite() {
@@ -51,7 +53,10 @@ pub fn foam_grid_size(first_tile: f64, fft_size: u32) -> u32 {
 }
 
 /// The foam grid has at most this many texels per side per FFT texel ([`foam_grid_size`]).
-pub const FOAM_PER_FFT_TEXELS: u32 = 2;
+/// Four keeps the calibration's foam texel ([`FOAM_TEXEL`]) on long first tiles at N = 256:
+/// at 2, the storm preset's 1800 m tile got 3.5 m texels, which average out the short waves'
+/// folding and left it 0.39 × Monahan's whitecaps.
+pub const FOAM_PER_FFT_TEXELS: u32 = 4;
 
 /// The mip level of a cascade (tile `tile`, N texels) whose texel is a foam texel (first tile
 /// `first_tile` over `foam_size`): log₂ of the ratio of the two texels, at least 0 (a cascade
@@ -181,35 +186,68 @@ pub struct CascadeDerivatives {
     pub chain: MipChain<3>,
 }
 
-/// The Jacobian of the summed cascades at every texel of the foam grid (`foam_size` over
-/// `first_tile`), row-major: what `foam.wgsl` computes.
-pub fn summed_jacobian(
+/// The sums (ΣDxx, ΣDzz, ΣDxz) of every cascade's λ-scaled derivatives at every texel of the
+/// foam grid (`foam_size` over `first_tile`), row-major: what `foam.wgsl` samples.
+pub fn summed_derivatives(
     cascades: &[CascadeDerivatives],
     first_tile: f64,
     foam_size: u32,
-) -> Vec<f64> {
+) -> Vec<[f64; 3]> {
     let size = foam_size as usize;
     let spacing = first_tile / f64::from(foam_size);
     let lods: Vec<f64> = cascades
         .iter()
         .map(|c| foam_lod(first_tile, foam_size, c.tile, c.chain.n))
         .collect();
-    let mut jacobian = vec![0.0; size * size];
-    for (at, j) in jacobian.iter_mut().enumerate() {
-        let x = [(at % size) as f64 * spacing, (at / size) as f64 * spacing];
-        let mut sum = [0.0; 3];
-        for (cascade, &lod) in cascades.iter().zip(&lods) {
-            let offset = 0.5 / f64::from(cascade.chain.n);
-            let uv = [x[0] / cascade.tile + offset, x[1] / cascade.tile + offset];
-            let d = cascade.chain.trilinear(uv, lod);
-            for k in 0..3 {
-                sum[k] += d[k];
+    (0..size * size)
+        .map(|at| {
+            let x = [(at % size) as f64 * spacing, (at / size) as f64 * spacing];
+            let mut sum = [0.0; 3];
+            for (cascade, &lod) in cascades.iter().zip(&lods) {
+                let offset = 0.5 / f64::from(cascade.chain.n);
+                let uv = [x[0] / cascade.tile + offset, x[1] / cascade.tile + offset];
+                let d = cascade.chain.trilinear(uv, lod);
+                for k in 0..3 {
+                    sum[k] += d[k];
+                }
             }
-        }
-        let [xx, zz, xz] = sum;
-        *j = (1.0 + xx) * (1.0 + zz) - xz * xz;
+            sum
+        })
+        .collect()
+}
+
+/// The Jacobian of the drawn surface from the λ-scaled derivative sums:
+/// `(1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)²` (the foam texture's second channel).
+pub fn drawn_jacobian([xx, zz, xz]: [f64; 3]) -> f64 {
+    (1.0 + xx) * (1.0 + zz) - xz * xz
+}
+
+/// The Jacobian foam grows from: that of the physical (Lagrangian, λ = 1) surface, from the
+/// λ-scaled sums of the drawn one. The choppiness λ is an artistic exaggeration of the
+/// horizontal displacement; how much of the sea breaks is a property of the sea state (the
+/// calibration against Monahan's whitecaps holds at any λ: at λ = 1.2 the drawn surface's
+/// Jacobian would put whitecaps on 3.9 times Monahan's share of a gale). Foam still lies where
+/// the drawn surface compresses (J_λ and J₁ have their minima at the same crests). At λ = 0 the
+/// displacement fields are not computed and there is no foam.
+pub fn breaking_jacobian([xx, zz, xz]: [f64; 3], choppiness: f64) -> f64 {
+    if choppiness <= 0.0 {
+        return 1.0;
     }
-    jacobian
+    let inverse = 1.0 / choppiness;
+    drawn_jacobian([xx * inverse, zz * inverse, xz * inverse])
+}
+
+/// The Jacobian of the drawn surface at every texel of the foam grid, row-major: what
+/// `foam.wgsl` writes to the foam texture's second channel.
+pub fn summed_jacobian(
+    cascades: &[CascadeDerivatives],
+    first_tile: f64,
+    foam_size: u32,
+) -> Vec<f64> {
+    summed_derivatives(cascades, first_tile, foam_size)
+        .into_iter()
+        .map(drawn_jacobian)
+        .collect()
 }
 
 /// Fraction of the texels whose coverage exceeds [`WHITECAP_COVERAGE`].
@@ -231,9 +269,10 @@ mod tests {
         assert_eq!(foam_grid_size(120.0, 256), 64);
         assert_eq!(foam_grid_size(1e5, 1024), MAX_FOAM_SIZE);
         assert_eq!(foam_grid_size(f64::NAN, 256), MIN_FOAM_SIZE);
-        // A low level's foam is capped by its waves' grid: 128² at 64².
-        assert_eq!(foam_grid_size(500.0, 64), 128);
-        assert_eq!(foam_grid_size(1800.0, 64), 128);
+        // A low level's foam is capped by its waves' grid: 256² at 64².
+        assert_eq!(foam_grid_size(500.0, 64), 256);
+        assert_eq!(foam_grid_size(1800.0, 64), 256);
+        assert_eq!(foam_grid_size(1800.0, 128), 512);
         // Cascade 0 of the default sea at level 0, cascade 1 (a sixth of the tile) at log₂ 6.
         assert_eq!(foam_lod(500.0, 256, 500.0, 256), 0.0);
         assert!((foam_lod(500.0, 256, 500.0 / 6.0, 256) - 6f64.log2()).abs() < 1e-12);

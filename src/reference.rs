@@ -29,7 +29,10 @@ use bevy::math::DVec2;
 use rustfft::{FftPlanner, num_complex::Complex64};
 
 use crate::{
-    foam::{CascadeDerivatives, MipChain, OceanFoamStep, summed_jacobian},
+    foam::{
+        CascadeDerivatives, MipChain, OceanFoamStep, breaking_jacobian, drawn_jacobian,
+        summed_derivatives,
+    },
     sea::OceanSea,
     settings::OceanFoamSettings,
     spectrum::{
@@ -363,19 +366,20 @@ impl ReferenceFoam {
             .collect()
     }
 
-    /// Advances the foam to `time` (s) with the sea of that time; returns the Jacobian of the
-    /// summed surface on the foam grid. The first call starts from no foam and a step of `dt`.
+    /// Advances the foam to `time` (s) with the sea of that time (growing from the physical
+    /// surface's Jacobian, [`breaking_jacobian`]); returns the Jacobian of the drawn summed
+    /// surface on the foam grid. The first call starts from no foam and a step of `dt`.
     pub fn step(&mut self, time: f64, dt: f64) -> Vec<f64> {
         let cascades = self.derivatives(time);
-        let jacobian = summed_jacobian(&cascades, self.first_tile, self.foam_size);
+        let sums = summed_derivatives(&cascades, self.first_tile, self.foam_size);
         let elapsed = self.time.map_or(dt, |last| time - last);
         let step = OceanFoamStep::new(&self.settings, elapsed);
         let threshold = f64::from(self.settings.threshold);
-        for (f, &j) in self.coverage.iter_mut().zip(&jacobian) {
-            *f = step.update(*f, j, threshold);
+        for (f, &sum) in self.coverage.iter_mut().zip(&sums) {
+            *f = step.update(*f, breaking_jacobian(sum, self.lambda), threshold);
         }
         self.time = Some(time);
-        jacobian
+        sums.into_iter().map(drawn_jacobian).collect()
     }
 }
 
@@ -651,27 +655,33 @@ mod tests {
         assert_eq!(crate::foam::whitecap_fraction(&foam.coverage), 0.0);
     }
 
+    /// The whitecap fraction of a sea's settled foam (the GPU's foam pass, on the CPU in f64),
+    /// averaged over 10 s, and Monahan & O'Muircheartaigh's for its wind.
+    fn settled_whitecaps(settings: &crate::settings::OceanSettings) -> (f64, f64) {
+        let sea = crate::sea::OceanSea::new(settings);
+        let mut foam = ReferenceFoam::new(&sea);
+        // 10 steps a second: the foam settles (1.5/ζ = 15 s) and is averaged over 10 s.
+        let (dt, settle, average) = (0.1, 300, 100);
+        let mut sum = 0.0;
+        for step in 0..settle + average {
+            foam.step(f64::from(step) * dt, dt);
+            if step >= settle {
+                sum += crate::foam::whitecap_fraction(&foam.coverage);
+            }
+        }
+        (sum / f64::from(average), sea.monahan_whitecap_fraction())
+    }
+
     /// Monahan & O'Muircheartaigh's whitecap fraction, W = 3.84·10⁻⁶ U^3.41, against the foam of
-    /// fully developed seas on the default cascades (the GPU's foam pass, on the CPU in f64).
+    /// fully developed seas on the default cascades.
     #[test]
     fn whitecaps_follow_monahan_within_a_factor_of_two() {
         let run = |wind: f32| {
-            let sea = crate::sea::OceanSea::new(&crate::settings::OceanSettings {
+            settled_whitecaps(&crate::settings::OceanSettings {
                 wind_speed: wind,
                 fetch: 1e7,
                 ..crate::settings::OceanSettings::default()
-            });
-            let mut foam = ReferenceFoam::new(&sea);
-            // 10 steps a second: the foam settles (1.5/ζ = 15 s) and is averaged over 10 s.
-            let (dt, settle, average) = (0.1, 300, 100);
-            let mut sum = 0.0;
-            for step in 0..settle + average {
-                foam.step(f64::from(step) * dt, dt);
-                if step >= settle {
-                    sum += crate::foam::whitecap_fraction(&foam.coverage);
-                }
-            }
-            (sum / f64::from(average), sea.monahan_whitecap_fraction())
+            })
         };
         let winds = [10.0, 15.0, 20.0, 26.0];
         let results: Vec<(f64, f64)> = std::thread::scope(|scope| {
@@ -693,6 +703,50 @@ mod tests {
                 "U {wind}: {:.2} % against Monahan's {:.2} %",
                 100.0 * ours,
                 100.0 * monahan
+            );
+        }
+    }
+
+    /// The stormy presets' foam (their own cascades and choppiness) against Monahan, within a
+    /// factor of two as on the default cascades, and against their comments ("whitecaps on
+    /// about a seventh of the sea": 1/7 ± 3 %). Foam follows the physical surface: the presets'
+    /// choppiness (1.2, 1.3) does not multiply it.
+    #[test]
+    fn the_stormy_presets_whitecaps_follow_monahan_within_a_factor_of_two() {
+        let presets = ["gale", "storm"];
+        let results: Vec<(f64, f64)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = presets
+                .iter()
+                .map(|&name| {
+                    scope.spawn(move || {
+                        let settings = crate::settings::OceanSettings::preset(name)
+                            .expect("a built-in preset");
+                        settled_whitecaps(&settings)
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a run"))
+                .collect()
+        });
+        for (name, (ours, monahan)) in presets.iter().zip(results) {
+            eprintln!(
+                "{name}: whitecaps {:.2} %, Monahan {:.2} % (×{:.2})",
+                100.0 * ours,
+                100.0 * monahan,
+                ours / monahan
+            );
+            assert!(
+                (0.5..=2.0).contains(&(ours / monahan)),
+                "{name}: {:.2} % against Monahan's {:.2} %",
+                100.0 * ours,
+                100.0 * monahan
+            );
+            assert!(
+                (ours - 1.0 / 7.0).abs() < 0.03,
+                "{name}: {:.2} %, not about a seventh of the sea as its comment says",
+                100.0 * ours
             );
         }
     }

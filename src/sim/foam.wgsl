@@ -7,7 +7,8 @@
 // cascade is sampled by hand-made trilinear filtering (exact f32 arithmetic, as the CPU mirror)
 // at uv = x/L_c + ½/N and the level `params.foam_lods[c]` whose texel is a foam texel's, so waves
 // shorter than a foam texel are averaged out; then
-// J = (1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)² and foam ← foam · e^{−ζΔt} + gain · max(0, T − J) with
+// J = (1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)² (written), J₁ the same of the sums over λ (the physical
+// surface's, λ = 1), and foam ← foam · e^{−ζΔt} + gain · max(0, T − J₁) with
 // gain = (G/ζ)(1 − e^{−ζΔt}), clamped to [0, 1]: exact for a constant J over the step, the same
 // at any frame rate. With foam off (the one clearing step) coverage and state are set to 0.
 
@@ -67,7 +68,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let at = id.y * size + id.x;
     var coverage = 0.0;
     if frame.foam_enabled != 0u {
-        let grown = frame.foam_gain * max(0.0, frame.foam_threshold - jacobian);
+        // Foam grows from the physical surface's Jacobian (λ = 1): the choppiness changes the
+        // look, not how much of the sea breaks (foam::breaking_jacobian). No displacement at
+        // λ = 0: no foam.
+        var breaking = 1.0;
+        if frame.choppiness > 0.0 {
+            let inverse = 1.0 / frame.choppiness;
+            breaking = (1.0 + xx * inverse) * (1.0 + zz * inverse) - xz * xz * inverse * inverse;
+        }
+        let grown = frame.foam_gain * max(0.0, frame.foam_threshold - breaking);
         coverage = clamp(foam_state[at] * frame.foam_retain + grown, 0.0, 1.0);
     }
     foam_state[at] = coverage;
