@@ -436,6 +436,7 @@ fn setup(
         yaw: 0.6,
         pitch: 0.12,
     };
+    debug!("camera orbit radius {:.2} m", orbit.radius);
     let mut camera = commands.spawn((
         Camera3d::default(),
         OceanCamera,
@@ -527,7 +528,12 @@ fn pan_orbit_camera(
         }
         orbit.yaw -= orbit_delta.x;
         orbit.pitch = (orbit.pitch + orbit_delta.y).clamp(-0.2, 1.5);
-        orbit.radius = (orbit.radius * (1.0 + zoom).clamp(0.5, 2.0)).clamp(2.0, 20_000.0);
+        let radius = (orbit.radius * (1.0 + zoom).clamp(0.5, 2.0)).clamp(2.0, 20_000.0);
+        if radius != orbit.radius {
+            // What scripts/test-window reads to check the zoom (RUST_LOG=demo=debug).
+            debug!("camera orbit radius {radius:.2} m");
+            orbit.radius = radius;
+        }
         // Pan in the horizontal plane, faster when far.
         let right = Vec3::new(orbit.yaw.cos(), 0.0, -orbit.yaw.sin());
         let forward = Vec3::new(-orbit.yaw.sin(), 0.0, -orbit.yaw.cos());
