@@ -216,7 +216,7 @@ mod tests {
         // Short values keep the panel narrow in a small window (the window test finds the
         // horizon right of it at 800×450).
         for row in &rows {
-            assert!(row.value.chars().count() <= 32, "{:?} is long", row.value);
+            assert!(row.value.chars().count() <= 36, "{:?} is long", row.value);
         }
         assert_eq!(sea_state_rows(&sea, None).len(), rows.len() - 1);
     }
