@@ -46,6 +46,11 @@ fn trilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, lod: f32) -> v
     return a + (bilinear(t, uv, layer, min(u32(l0) + 1u, u32(top))) - a) * w;
 }
 
+// The Jacobian (1 + xx)(1 + zz) − xz² of a surface from its derivative sums.
+fn jacobian_of(xx: f32, zz: f32, xz: f32) -> f32 {
+    return (1.0 + xx) * (1.0 + zz) - xz * xz;
+}
+
 @compute @workgroup_size(#{TEXEL_WORKGROUP_SIZE}, #{TEXEL_WORKGROUP_SIZE}, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = params.foam_size;
@@ -64,7 +69,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         zz += d.w;
         xz += trilinear(sampled_displacement, uv, c, lod).w;
     }
-    let jacobian = (1.0 + xx) * (1.0 + zz) - xz * xz;
+    let jacobian = jacobian_of(xx, zz, xz);
     let at = id.y * size + id.x;
     var coverage = 0.0;
     if frame.foam_enabled != 0u {
@@ -74,7 +79,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         var breaking = 1.0;
         if frame.choppiness > 0.0 {
             let inverse = 1.0 / frame.choppiness;
-            breaking = (1.0 + xx * inverse) * (1.0 + zz * inverse) - xz * xz * inverse * inverse;
+            breaking = jacobian_of(xx * inverse, zz * inverse, xz * inverse);
         }
         let grown = frame.foam_gain * max(0.0, frame.foam_threshold - breaking);
         coverage = clamp(foam_state[at] * frame.foam_retain + grown, 0.0, 1.0);
