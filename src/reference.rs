@@ -672,65 +672,22 @@ mod tests {
         (sum / f64::from(average), sea.monahan_whitecap_fraction())
     }
 
-    /// Monahan & O'Muircheartaigh's whitecap fraction, W = 3.84·10⁻⁶ U^3.41, against the foam of
-    /// fully developed seas on the default cascades.
-    #[test]
-    fn whitecaps_follow_monahan_within_a_factor_of_two() {
-        let run = |wind: f32| {
-            settled_whitecaps(&crate::settings::OceanSettings {
-                wind_speed: wind,
-                fetch: 1e7,
-                ..crate::settings::OceanSettings::default()
-            })
-        };
-        let winds = [10.0, 15.0, 20.0, 26.0];
+    /// [`settled_whitecaps`] of each named sea, a thread each; prints them and asserts that each
+    /// is within a factor of two of Monahan's. Returns our fractions.
+    fn whitecaps_within_a_factor_two_of_monahan(
+        seas: Vec<(String, crate::settings::OceanSettings)>,
+    ) -> Vec<f64> {
         let results: Vec<(f64, f64)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = winds.iter().map(|&w| scope.spawn(move || run(w))).collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a run"))
-                .collect()
-        });
-        for (wind, (ours, monahan)) in winds.iter().zip(results) {
-            eprintln!(
-                "U {wind} m/s: whitecaps {:.2} %, Monahan {:.2} % (×{:.2})",
-                100.0 * ours,
-                100.0 * monahan,
-                ours / monahan
-            );
-            assert!(
-                (0.5..=2.0).contains(&(ours / monahan)),
-                "U {wind}: {:.2} % against Monahan's {:.2} %",
-                100.0 * ours,
-                100.0 * monahan
-            );
-        }
-    }
-
-    /// The stormy presets' foam (their own cascades and choppiness) against Monahan, within a
-    /// factor of two as on the default cascades, and against their comments ("whitecaps on
-    /// about a seventh of the sea": 1/7 ± 3 %). Foam follows the physical surface: the presets'
-    /// choppiness (1.2, 1.3) does not multiply it.
-    #[test]
-    fn the_stormy_presets_whitecaps_follow_monahan_within_a_factor_of_two() {
-        let presets = ["gale", "storm"];
-        let results: Vec<(f64, f64)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = presets
+            let handles: Vec<_> = seas
                 .iter()
-                .map(|&name| {
-                    scope.spawn(move || {
-                        let settings = crate::settings::OceanSettings::preset(name)
-                            .expect("a built-in preset");
-                        settled_whitecaps(&settings)
-                    })
-                })
+                .map(|(_, settings)| scope.spawn(move || settled_whitecaps(settings)))
                 .collect();
             handles
                 .into_iter()
                 .map(|h| h.join().expect("a run"))
                 .collect()
         });
-        for (name, (ours, monahan)) in presets.iter().zip(results) {
+        for ((name, _), &(ours, monahan)) in seas.iter().zip(&results) {
             eprintln!(
                 "{name}: whitecaps {:.2} %, Monahan {:.2} % (×{:.2})",
                 100.0 * ours,
@@ -743,6 +700,42 @@ mod tests {
                 100.0 * ours,
                 100.0 * monahan
             );
+        }
+        results.into_iter().map(|(ours, _)| ours).collect()
+    }
+
+    /// Monahan & O'Muircheartaigh's whitecap fraction, W = 3.84·10⁻⁶ U^3.41, against the foam of
+    /// fully developed seas on the default cascades.
+    #[test]
+    fn whitecaps_follow_monahan_within_a_factor_of_two() {
+        let seas = [10.0, 15.0, 20.0, 26.0]
+            .map(|wind: f32| {
+                let settings = crate::settings::OceanSettings {
+                    wind_speed: wind,
+                    fetch: 1e7,
+                    ..crate::settings::OceanSettings::default()
+                };
+                (format!("U {wind} m/s"), settings)
+            })
+            .to_vec();
+        whitecaps_within_a_factor_two_of_monahan(seas);
+    }
+
+    /// The stormy presets' foam (their own cascades and choppiness) against Monahan, within a
+    /// factor of two as on the default cascades, and against their comments ("whitecaps on
+    /// about a seventh of the sea": 1/7 ± 3 %). Foam follows the physical surface: the presets'
+    /// choppiness (1.2, 1.3) does not multiply it.
+    #[test]
+    fn the_stormy_presets_whitecaps_follow_monahan_within_a_factor_of_two() {
+        let seas = ["gale", "storm"]
+            .map(|name| {
+                let settings =
+                    crate::settings::OceanSettings::preset(name).expect("a built-in preset");
+                (name.to_string(), settings)
+            })
+            .to_vec();
+        let fractions = whitecaps_within_a_factor_two_of_monahan(seas);
+        for (name, ours) in ["gale", "storm"].iter().zip(fractions) {
             assert!(
                 (ours - 1.0 / 7.0).abs() < 0.03,
                 "{name}: {:.2} %, not about a seventh of the sea as its comment says",
