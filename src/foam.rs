@@ -227,7 +227,7 @@ pub fn drawn_jacobian([xx, zz, xz]: [f64; 3]) -> f64 {
 /// horizontal displacement; how much of the sea breaks is a property of the sea state (the
 /// calibration against Monahan's whitecaps holds at any λ: at λ = 1.2 the drawn surface's
 /// Jacobian would put whitecaps on 3.9 times Monahan's share of a gale). Foam still lies where
-/// the drawn surface compresses (J_λ and J₁ have their minima at the same crests). At λ = 0 the
+/// the drawn surface compresses (J_λ and J₁ are smallest at nearly the same crests). At λ = 0 the
 /// displacement fields are not computed and there is no foam.
 pub fn breaking_jacobian([xx, zz, xz]: [f64; 3], choppiness: f64) -> f64 {
     if choppiness <= 0.0 {

@@ -117,8 +117,8 @@ pub struct OceanFoamSettings {
     /// foam update and the foam texture with its mips (its Jacobian channel keeps the value of
     /// that last step); with [`OceanFields`] below `All` the Jacobian's transform is skipped too.
     pub enabled: bool,
-    /// Jacobian of the drawn surface (all cascades summed) below which foam forms,
-    /// dimensionless, in [-1, 2]. Default 0.78 (1 is a flat sea, 0 a fold; calibrated with
+    /// Jacobian of the physical surface (all cascades summed, at λ = 1 whatever `choppiness`:
+    /// `foam::breaking_jacobian`) below which foam forms, dimensionless, in [-1, 2]. Default 0.78 (1 is a flat sea, 0 a fold; calibrated with
     /// `growth` and `decay` to Monahan & O'Muircheartaigh's whitecap fraction, README).
     pub threshold: f32,
     /// Growth rate, foam coverage per second per unit of `threshold − J`, in [0, 1000].
@@ -207,7 +207,8 @@ pub struct OceanSettings {
     /// Include surface tension (capillary waves, σ = 0.074 N/m) in the dispersion. Default true.
     pub capillary_waves: bool,
     /// Choppiness λ of the horizontal displacement, in [0, 3]; 0 gives pure height waves and
-    /// skips the displacement transforms. Default 1.
+    /// skips the displacement transforms (and so the foam). It changes the look, not how much
+    /// foam forms: foam follows the surface at λ = 1. Default 1.
     pub choppiness: f32,
     /// Random seed of the wave phases. Default 1.
     pub seed: u32,
