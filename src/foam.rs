@@ -36,12 +36,21 @@ pub const MAX_FOAM_SIZE: u32 = 1024;
 /// Foam coverage above which a texel counts as whitecap (the whitecap fraction's threshold).
 pub const WHITECAP_COVERAGE: f64 = 0.5;
 
-/// Texels per side of the foam grid over a first tile of `first_tile` metres with cascades of
-/// `fft_size` texels: the power of two nearest (in log) to `first_tile / FOAM_TEXEL`, at most
-/// [`FOAM_PER_FFT_TEXELS`]·N (a low quality level's foam stays small: at 64², a 256² grid
-/// over the default 500 m tile), in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
-pub fn foam_grid_size(first_tile: f64, fft_size: u32) -> u32 {
-    let cap = (FOAM_PER_FFT_TEXELS * fft_size).clamp(MIN_FOAM_SIZE, MAX_FOAM_SIZE);
+/// Texels per side of the foam grid over a first tile of `first_tile` metres with `cascades`
+/// cascades of `fft_size` texels: the power of two nearest (in log) to `first_tile /
+/// FOAM_TEXEL`, with no more texels than [`FOAM_PER_WAVE_TEXEL`] times all the cascades' together
+/// (the foam pass costs no more than the waves: 128² at the low level's 2 × 64², where 256²
+/// doubled its step on lavapipe; 1024² for the storm preset's four 256² cascades on its 1800 m
+/// tile, the calibration's 1.76 m texels), in [[`MIN_FOAM_SIZE`], [`MAX_FOAM_SIZE`]].
+pub fn foam_grid_size(first_tile: f64, fft_size: u32, cascades: usize) -> u32 {
+    let budget = u64::from(FOAM_PER_WAVE_TEXEL)
+        * cascades.max(1) as u64
+        * u64::from(fft_size)
+        * u64::from(fft_size);
+    let mut cap = MIN_FOAM_SIZE;
+    while cap < MAX_FOAM_SIZE && u64::from(cap * 2).pow(2) <= budget {
+        cap *= 2;
+    }
     if !positive(first_tile) || !first_tile.is_finite() {
         return MIN_FOAM_SIZE;
     }
@@ -52,11 +61,12 @@ pub fn foam_grid_size(first_tile: f64, fft_size: u32) -> u32 {
     (1u32 << exponent as u32).min(cap)
 }
 
-/// The foam grid has at most this many texels per side per FFT texel ([`foam_grid_size`]).
-/// Four keeps the calibration's foam texel ([`FOAM_TEXEL`]) on long first tiles at N = 256:
-/// at 2, the storm preset's 1800 m tile got 3.5 m texels, which average out the short waves'
-/// folding and left it 0.39 × Monahan's whitecaps.
-pub const FOAM_PER_FFT_TEXELS: u32 = 4;
+/// The foam grid has at most this many texels per texel of all the cascades together
+/// ([`foam_grid_size`]). A cap by N alone could not serve both ends: at 2N the storm preset's
+/// 1800 m tile got 3.5 m foam texels, which average out the short waves' folding and left it
+/// 0.39 × Monahan's whitecaps; at 4N the low level's foam grid was 256², twice its step's time on
+/// lavapipe.
+pub const FOAM_PER_WAVE_TEXEL: u32 = 4;
 
 /// The mip level of a cascade (tile `tile`, N texels) whose texel is a foam texel (first tile
 /// `first_tile` over `foam_size`): log₂ of the ratio of the two texels, at least 0 (a cascade
@@ -264,15 +274,18 @@ mod tests {
 
     #[test]
     fn the_grid_is_near_two_metres_a_texel() {
-        assert_eq!(foam_grid_size(500.0, 256), 256);
-        assert_eq!(foam_grid_size(1800.0, 512), 1024);
-        assert_eq!(foam_grid_size(120.0, 256), 64);
-        assert_eq!(foam_grid_size(1e5, 1024), MAX_FOAM_SIZE);
-        assert_eq!(foam_grid_size(f64::NAN, 256), MIN_FOAM_SIZE);
-        // A low level's foam is capped by its waves' grid: 256² at 64².
-        assert_eq!(foam_grid_size(500.0, 64), 256);
-        assert_eq!(foam_grid_size(1800.0, 64), 256);
-        assert_eq!(foam_grid_size(1800.0, 128), 512);
+        assert_eq!(foam_grid_size(500.0, 256, 3), 256);
+        assert_eq!(foam_grid_size(1800.0, 512, 1), 1024);
+        assert_eq!(foam_grid_size(120.0, 256, 2), 64);
+        assert_eq!(foam_grid_size(1e5, 1024, 4), MAX_FOAM_SIZE);
+        assert_eq!(foam_grid_size(f64::NAN, 256, 3), MIN_FOAM_SIZE);
+        // Capped by the waves' texels: the low level's 2 × 64² get 128², one 64² cascade 128²,
+        // medium's 3 × 128² 256², the storm's 4 × 256² 1024².
+        assert_eq!(foam_grid_size(500.0, 64, 2), 128);
+        assert_eq!(foam_grid_size(1800.0, 64, 1), 128);
+        assert_eq!(foam_grid_size(1800.0, 128, 3), 256);
+        assert_eq!(foam_grid_size(1800.0, 256, 4), 1024);
+        assert_eq!(foam_grid_size(1800.0, 256, 3), 512);
         // Cascade 0 of the default sea at level 0, cascade 1 (a sixth of the tile) at log₂ 6.
         assert_eq!(foam_lod(500.0, 256, 500.0, 256), 0.0);
         assert!((foam_lod(500.0, 256, 500.0 / 6.0, 256) - 6f64.log2()).abs() < 1e-12);

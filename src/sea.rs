@@ -166,6 +166,7 @@ impl OceanSea {
             foam_size: crate::foam::foam_grid_size(
                 bands.first().map_or(0.0, |b| b.tile_length),
                 settings.fft_size,
+                bands.len(),
             ),
             spectrum,
             bands,
