@@ -656,19 +656,26 @@ mod tests {
     }
 
     /// The whitecap fraction of a sea's settled foam (the GPU's foam pass, on the CPU in f64),
-    /// averaged over 10 s, and Monahan & O'Muircheartaigh's for its wind.
+    /// averaged over 10 s, and Monahan & O'Muircheartaigh's for its wind. Prints the mean
+    /// coverage beside it (what the eye sees as white; not a law's quantity).
     fn settled_whitecaps(settings: &crate::settings::OceanSettings) -> (f64, f64) {
         let sea = crate::sea::OceanSea::new(settings);
         let mut foam = ReferenceFoam::new(&sea);
         // 10 steps a second: the foam settles (1.5/ζ = 15 s) and is averaged over 10 s.
         let (dt, settle, average) = (0.1, 300, 100);
-        let mut sum = 0.0;
+        let (mut sum, mut coverage) = (0.0, 0.0);
         for step in 0..settle + average {
             foam.step(f64::from(step) * dt, dt);
             if step >= settle {
                 sum += crate::foam::whitecap_fraction(&foam.coverage);
+                coverage += foam.coverage.iter().sum::<f64>() / foam.coverage.len() as f64;
             }
         }
+        eprintln!(
+            "U {} m/s: mean foam coverage {:.2} %",
+            settings.wind_speed,
+            100.0 * coverage / f64::from(average)
+        );
         (sum / f64::from(average), sea.monahan_whitecap_fraction())
     }
 
