@@ -81,8 +81,11 @@ pub fn lines_per_workgroup(n: u32) -> u32 {
 /// Workgroup-memory index of line element `i`: one padding word every eight, so that the
 /// strided stores of a stage fall in distinct banks.
 pub const fn padded_index(i: u32) -> u32 {
-    i + (i >> 3)
+    i + (i >> PAD_SHIFT)
 }
+
+/// log₂ of the words between two padding words of [`padded_index`].
+pub const PAD_SHIFT: u32 = 3;
 
 /// The FFT kernel's layout for one FFT size and field count on one device (shader defs of
 /// `fft.wgsl`).

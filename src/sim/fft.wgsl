@@ -28,13 +28,13 @@
 #import bevy_ocean::evolve::{evolved_amplitude, wave_vector, packed_field}
 
 // Elements per invocation and invocations per line.
-const E: u32 = 8u;
-const T: u32 = #{FFT_SIZE}u / 8u;
+const E: u32 = #{FFT_ELEMENTS}u;
+const T: u32 = #{FFT_LINE_INVOCATIONS}u;
 const LINES: u32 = #{FFT_LINES}u;
 const F: u32 = #{FFT_FIELDS}u;
 const FIELD_CHUNK: u32 = #{FFT_FIELD_CHUNK}u;
 // Padded length of a line in workgroup memory (src/fft.rs `padded_index`).
-const PADDED: u32 = #{FFT_SIZE}u + #{FFT_SIZE}u / 8u;
+const PADDED: u32 = #{FFT_PADDED}u;
 const SQRT_HALF: f32 = 0.70710678118654752;
 
 // The invocation's elements: field f, element e at v[f * E + e].
@@ -48,7 +48,7 @@ fn times_i(z: vec2<f32>) -> vec2<f32> {
 }
 
 fn padded(i: u32) -> u32 {
-    return i + (i >> 3u);
+    return i + (i >> #{FFT_PAD_SHIFT}u);
 }
 
 // Inverse radix-2, -4 and -8 DFTs of the elements of butterfly i of field f (inputs at
