@@ -392,6 +392,18 @@ pub const SETTLE: OceanRange = OceanRange::linear("settle", "settle", (0.0, 60.0
 pub const QUERY_CPU_SHARE: OceanRange =
     OceanRange::log("cpu_share", "CPU share", (0.01, 1.0), 0.06, "");
 
+/// `max_resolution` of the wave queries: texels per side of each cascade's query fields, at
+/// most (rounded up to a power of two); 0 evaluates every cascade at its own size.
+pub const QUERY_MAX_RESOLUTION: OceanRange =
+    OceanRange::log("max_resolution", "query texels", (16.0, 1024.0), 128.0, "")
+        .with_special(0.0, "every cascade at its own size", 128.0);
+
+// OceanStepRepeat.
+
+/// Identical steps one submission records (benchmarks; a game records one).
+pub const STEP_REPEAT: OceanRange =
+    OceanRange::linear("repeat", "steps per submission", (1.0, 1000.0), 1.0, "");
+
 // OceanEguiState.
 
 /// `sky_brightness` of the panel: the luminance of a loaded sky image's value 1.
