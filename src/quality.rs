@@ -13,12 +13,12 @@
 //! is never tried again until the budget changes, so it cannot oscillate between two levels.
 //! Every decision is logged.
 
-use bevy::{diagnostic::DiagnosticsStore, prelude::*};
+use bevy::{diagnostic::DiagnosticsStore, prelude::*, reflect::GetPath};
 
 use crate::{
     OceanSystems,
     device::OceanDeviceLimits,
-    settings::{Checker, OceanCascade, OceanSettings, ranges},
+    settings::{Checker, OceanCascade, OceanRange, OceanSettings, OceanWarning, ranges},
     sim::{OceanDemand, OceanPass, STEP_SPAN_PATH},
 };
 
@@ -176,20 +176,20 @@ impl OceanQualityController {
         }
     }
 
-    /// Clamps the tuning fields into their ranges with the settings' checker (one warning per
-    /// field that changed; NaN gives the default).
-    fn sanitise(&mut self) {
-        let mut c = Checker::default();
-        c.clamp(&ranges::BUDGET_MS, &mut self.budget_ms);
-        c.clamp(&ranges::PATIENCE, &mut self.patience);
-        c.clamp(&ranges::HEADROOM, &mut self.headroom);
-        c.clamp(&ranges::SETTLE, &mut self.settle);
-        for warning in c.0 {
-            warn!(
-                "bevy_ocean: OceanQualityController.{}: {}",
-                warning.field, warning.message
-            );
+    /// Every range of the controller ([`ranges::QUALITY`]): its tuning fields.
+    pub const RANGES: &[OceanRange] = &ranges::QUALITY;
+
+    /// Clamps the tuning fields into their ranges and returns one warning per field that
+    /// changed (NaN gives the default). [`Self::decide`] validates first and logs them.
+    pub fn validate(&mut self) -> Vec<OceanWarning> {
+        let mut c = Checker::new("OceanQualityController");
+        // Every range names an `f32` field (tested).
+        for range in Self::RANGES {
+            if let Ok(value) = self.path_mut::<f32>(range.field) {
+                c.clamp(range, value);
+            }
         }
+        c.finish()
     }
 
     /// One decision from the smoothed GPU time `gpu_ms` of the level in use (None: not
@@ -201,7 +201,9 @@ impl OceanQualityController {
         now: f64,
         cascades: usize,
     ) -> Option<OceanQuality> {
-        self.sanitise();
+        for warning in self.validate() {
+            warn!("bevy_ocean: {warning}");
+        }
         if !self.enabled {
             return None;
         }
@@ -423,6 +425,7 @@ fn apply_ocean_quality(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::settings::ranges::checks;
 
     /// A GPU whose ocean costs `per_unit` ms per unit of relative cost, with ±10 % noise.
     fn run(
@@ -441,6 +444,27 @@ mod tests {
             t += 1.0 / 60.0;
         }
         levels
+    }
+
+    /// A new `f32` field without a range, or a range that `validate` misses, fails here.
+    #[test]
+    fn every_f32_field_has_a_range_and_every_range_is_validated() {
+        checks::assert_every_f32_is_ranged(
+            "OceanQualityController",
+            &OceanQualityController::default(),
+            OceanQualityController::RANGES,
+            &[],
+            &[(
+                "budget_of_ceiling",
+                "internal: the budget the ceiling was found under",
+            )],
+        );
+        checks::assert_every_range_is_validated(
+            "OceanQualityController",
+            OceanQualityController::RANGES,
+            &[],
+            OceanQualityController::validate,
+        );
     }
 
     #[test]

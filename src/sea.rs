@@ -7,7 +7,8 @@
 //! simulated sea and of the full spectrum, the peak, the longest and shortest simulated waves,
 //! the packed field count and a revision counter. The simulation's prepare systems, the
 //! camera-footprint demand, the material, the surface bounds, the wave queries, the panel and
-//! the bake read it; none of them validates or derives again.
+//! the bake read it; none of them validates or derives again. The derivations are private
+//! functions of this module, so reading [`OceanSea`] is the only way to get them.
 //!
 //! Validation clamps the user's [`OceanSettings`] in place, with one `warn!` per field that was
 //! out of range (without marking the settings changed again), so what a user reads back is
@@ -20,8 +21,12 @@ use bevy::prelude::*;
 use crate::{
     OceanSystems,
     device::OceanDeviceLimits,
-    settings::{OceanSettings, OceanSettingsWarning},
-    spectrum::{self, CascadeBand, DispersionParams, SpectrumParams},
+    settings::{Checker, OceanFields, OceanSettings, OceanWarning},
+    spectrum::{
+        self, CascadeBand, DispersionParams, JonswapParams, ShortWaveParams, SpectrumParams,
+        SpreadingParams,
+        dispersion::{WATER_DENSITY, WATER_SURFACE_TENSION},
+    },
 };
 
 /// The sea of the current settings: what every stage of the ocean reads instead of deriving it
@@ -87,19 +92,21 @@ impl OceanSea {
     pub fn derive(
         settings: &OceanSettings,
         limits: Option<&OceanDeviceLimits>,
-    ) -> (Self, Vec<OceanSettingsWarning>) {
+    ) -> (Self, Vec<OceanWarning>) {
         let mut settings = settings.clone();
         let mut warnings = settings.validate();
         if let Some(limits) = limits
             && settings.fft_size > limits.max_fft_size
         {
-            warnings.push(OceanSettingsWarning {
-                field: "fft_size".into(),
-                message: format!(
+            let mut c = Checker::new("OceanSettings");
+            c.warn(
+                "fft_size",
+                format!(
                     "{} exceeds this device's limit; using {}",
                     settings.fft_size, limits.max_fft_size
                 ),
-            });
+            );
+            warnings.extend(c.finish());
             settings.fft_size = limits.max_fft_size;
         }
         (Self::of_valid(settings), warnings)
@@ -112,8 +119,8 @@ impl OceanSea {
 
     /// Everything derived from settings that are already valid.
     fn of_valid(settings: OceanSettings) -> Self {
-        let spectrum = settings.spectrum_params();
-        let bands = settings.cascade_bands();
+        let spectrum = spectrum_params(&settings);
+        let bands = cascade_bands(&settings);
         let discrete: f64 = bands
             .iter()
             .map(|band| spectrum::discrete_variance(&spectrum, band, settings.fft_size))
@@ -162,7 +169,7 @@ impl OceanSea {
                 })
                 .collect(),
             shortest_wavelength: bands.last().map_or(0.0, |band| TAU / band.k_max),
-            packed_field_count: settings.packed_field_count(),
+            packed_field_count: packed_field_count(&settings),
             foam_size: crate::foam::foam_grid_size(
                 bands.first().map_or(0.0, |b| b.tile_length),
                 settings.fft_size,
@@ -205,6 +212,13 @@ impl OceanSea {
         }
     }
 
+    /// The peak enhancement γ in effect: the user's
+    /// ([`OceanSettings::peak_enhancement`], at least 1), or the fetch law's (Donelan et al.
+    /// 1985) where the user left it at 0.
+    pub fn peak_enhancement(&self) -> f64 {
+        self.spectrum.jonswap.gamma
+    }
+
     /// The Beaufort number of the wind, 0–12.
     pub fn beaufort(&self) -> u8 {
         beaufort_number(f64::from(self.settings.wind_speed))
@@ -231,6 +245,72 @@ impl OceanSea {
 impl Default for OceanSea {
     fn default() -> Self {
         Self::new(&OceanSettings::default())
+    }
+}
+
+/// The spectrum valid `settings` describe: [`OceanSea::spectrum`].
+fn spectrum_params(settings: &OceanSettings) -> SpectrumParams {
+    let gravity = f64::from(settings.gravity);
+    let wind_speed = f64::from(settings.wind_speed);
+    SpectrumParams::new(
+        DispersionParams {
+            gravity,
+            depth: settings.depth.metres(),
+            surface_tension_over_density: if settings.capillary_waves {
+                WATER_SURFACE_TENSION / WATER_DENSITY
+            } else {
+                0.0
+            },
+        },
+        JonswapParams::from_wind(
+            wind_speed,
+            f64::from(settings.fetch),
+            gravity,
+            settings.peak_enhancement(),
+        ),
+        SpreadingParams {
+            swell: f64::from(settings.swell),
+            spread_blend: f64::from(settings.spread_blend),
+        },
+        f64::from(settings.wind_direction).to_radians(),
+        f64::from(settings.short_wave_fade),
+        ShortWaveParams::from_wind(wind_speed),
+    )
+}
+
+/// The wavenumber band of every cascade of valid `settings`, longest tile first:
+/// [`OceanSea::bands`].
+fn cascade_bands(settings: &OceanSettings) -> Vec<CascadeBand> {
+    let lengths: Vec<f64> = settings
+        .cascades
+        .iter()
+        .map(|c| f64::from(c.tile_length))
+        .collect();
+    spectrum::cascade_bands(
+        &lengths,
+        settings.fft_size,
+        f64::from(settings.samples_per_wavelength),
+    )
+}
+
+/// Packed complex fields the GPU transforms per cascade and step, 1 to 4 (see
+/// [`OceanFields`]): h + iλ∂D_x/∂z, the slopes, the displacement, its derivatives:
+/// [`OceanSea::packed_field_count`].
+fn packed_field_count(settings: &OceanSettings) -> u32 {
+    let requested = match settings.fields {
+        OceanFields::Height => 1,
+        OceanFields::Slopes => 2,
+        OceanFields::Displacement => 3,
+        OceanFields::All => 4,
+    };
+    if settings.choppiness == 0.0 {
+        // No displacement: fields 2 and 3 are zero.
+        requested.min(2)
+    } else if settings.foam.enabled {
+        // Foam grows where the Jacobian falls: it needs fields 0 and 3.
+        4
+    } else {
+        requested
     }
 }
 
@@ -321,6 +401,74 @@ mod tests {
     }
 
     #[test]
+    fn sea_state_read_outs() {
+        assert_eq!(beaufort_number(0.0), 0);
+        assert_eq!(beaufort_number(10.0), 5);
+        assert_eq!(beaufort_number(20.0), 8);
+        assert_eq!(beaufort_number(60.0), 12);
+        let state = OceanSea::new(&OceanSettings::default());
+        assert_eq!(state.beaufort(), 5);
+        // The cascades simulate most of the spectrum's energy.
+        let ratio = state.significant_wave_height / state.continuous_wave_height;
+        assert!((0.9..=1.01).contains(&ratio), "{state:?}");
+        // Deep water: λ_p = g T_p² / 2π (capillarity is negligible at the peak).
+        let deep = 9.81 * state.peak_period * state.peak_period / std::f64::consts::TAU;
+        assert!(
+            (state.peak_wavelength - deep).abs() / deep < 1e-3,
+            "{state:?}"
+        );
+        let calm = OceanSea::new(&OceanSettings {
+            wind_speed: 0.0,
+            ..Default::default()
+        });
+        assert_eq!(calm.significant_wave_height, 0.0);
+        assert_eq!(calm.peak_period, 0.0);
+    }
+
+    #[test]
+    fn moderate_sea_has_a_plausible_wave_height() {
+        // 10 m/s over 100 km: a fetch-limited sea of about 1.4 m significant height
+        // (fully developed it would be ~2.1 m).
+        let hs = OceanSea::new(&OceanSettings::default()).significant_wave_height;
+        assert!((1.0..2.2).contains(&hs), "H_s = {hs}");
+    }
+
+    #[test]
+    fn packed_fields_follow_the_field_set_chop_and_foam() {
+        let with = |fields, choppiness, foam| {
+            let mut s = OceanSettings {
+                choppiness,
+                fields,
+                ..default()
+            };
+            s.foam.enabled = foam;
+            packed_field_count(&s)
+        };
+        use OceanFields::*;
+        assert_eq!(with(Height, 1.0, false), 1);
+        assert_eq!(with(Slopes, 1.0, false), 2);
+        assert_eq!(with(Displacement, 1.0, false), 3);
+        assert_eq!(with(All, 1.0, false), 4);
+        // Foam needs the Jacobian.
+        assert_eq!(with(Height, 1.0, true), 4);
+        // No chop: no displacement, and J = 1 needs no transform.
+        assert_eq!(with(All, 0.0, true), 2);
+        assert_eq!(with(Height, 0.0, true), 1);
+    }
+
+    #[test]
+    fn the_peak_enhancement_in_effect() {
+        // 0: the fetch law's γ, between Pierson–Moskowitz's 1 and a young sea's 5.6.
+        let gamma = OceanSea::default().peak_enhancement();
+        assert!((1.0..=5.6).contains(&gamma), "{gamma}");
+        let chosen = OceanSea::new(&OceanSettings {
+            peak_enhancement: 7.0,
+            ..default()
+        });
+        assert_eq!(chosen.peak_enhancement(), 7.0);
+    }
+
+    #[test]
     fn derivation_validates_and_clamps_to_the_device() {
         let settings = OceanSettings {
             fft_size: 1024,
@@ -334,6 +482,11 @@ mod tests {
         let (sea, warnings) = OceanSea::derive(&settings, Some(&limits));
         let fields: Vec<&str> = warnings.iter().map(|w| w.field.as_str()).collect();
         assert_eq!(fields, ["wind_speed", "fft_size"]);
+        assert!(
+            warnings[1]
+                .to_string()
+                .starts_with("OceanSettings.fft_size: ")
+        );
         assert_eq!(sea.fft_size(), 256);
         assert_eq!(sea.settings.wind_speed, OceanSettings::default().wind_speed);
     }

@@ -11,7 +11,8 @@
 //! - [`OceanSky::Equirectangular`]: a longitude–latitude image (`.exr` or `.hdr`, loaded by
 //!   Bevy's image loaders or by [`load_sky_image`] from any path) resampled by
 //!   [`equirectangular_to_cubemap`] into a cubemap used as the `Skybox` and, filtered on the
-//!   GPU by Bevy's `GeneratedEnvironmentMapLight`, as the reflected environment.
+//!   GPU by Bevy's `GeneratedEnvironmentMapLight`, as the reflected environment, both at the
+//!   image's brightness clamped to the table's range (`ranges::SKY_BRIGHTNESS`).
 //!
 //! Image convention: longitude φ = atan2(x, −z) maps to u = ½ + φ/2π (the centre column
 //! looks toward −Z, Bevy's forward; u = ¾ toward +X) and the angle from the zenith to v (the
@@ -32,6 +33,8 @@ use bevy::{
     },
 };
 
+use crate::settings::ranges;
+
 /// The sky of a camera. Add it to a `Camera3d`; changing it switches the sky.
 #[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
 #[reflect(Component, Default)]
@@ -44,8 +47,9 @@ pub enum OceanSky {
         /// The image, e.g. `asset_server.load("sky.exr")` or an [`Assets::add`]ed
         /// [`load_sky_image`].
         image: Handle<Image>,
-        /// Luminance of an image value of 1, cd/m², in [0, 10⁶]. Typical: 1000 for an HDRI
-        /// of a daylight sky in relative units.
+        /// Luminance of an image value of 1, cd/m², in [1, 10⁶] (the table's
+        /// [`SKY_BRIGHTNESS`](crate::settings::ranges::SKY_BRIGHTNESS): clamped when applied,
+        /// NaN gives 1000). Typical: 1000 for an HDRI of a daylight sky in relative units.
         brightness: f32,
     },
 }
@@ -129,11 +133,7 @@ fn build_sky_cubemaps(
         let OceanSky::Equirectangular { image, brightness } = sky else {
             continue;
         };
-        let brightness = if brightness.is_finite() {
-            brightness.clamp(0.0, 1.0e6)
-        } else {
-            1000.0
-        };
+        let brightness = ranges::SKY_BRIGHTNESS.clamp(*brightness);
         if let Some(current) = current
             && current.source == image.id()
         {

@@ -1,5 +1,8 @@
 //! The panel's debug section: the material's debug views, and any simulation texture of any
 //! cascade or its initial spectrum ([`crate::debug_texture`]).
+//!
+//! Takes the debug texture's settings, the material's debug view and the sea; produces their
+//! edited copies and the debug image drawn in the panel.
 
 use bevy_egui::egui::{self, RichText, Ui};
 

@@ -1,7 +1,12 @@
 //! The panel's presets and files: the shipped presets, reset, load and save as RON.
+//!
+//! Takes the edited settings and the panel's file path; produces the settings of a preset, of
+//! the defaults or of a loaded file (validated, one `warn!` per clamped field), a saved file,
+//! and the status line.
 
 use std::path::PathBuf;
 
+use bevy::log::warn;
 use bevy_egui::egui::{Color32, RichText, Ui};
 
 use super::{OceanEguiState, widgets::section};
@@ -38,6 +43,9 @@ pub(super) fn presets(ui: &mut Ui, state: &mut OceanEguiState, settings: &mut Oc
                     {
                         Ok(mut loaded) => {
                             let warnings = loaded.validate();
+                            for warning in &warnings {
+                                warn!("bevy_ocean: {}: {warning}", path.display());
+                            }
                             *settings = loaded;
                             if warnings.is_empty() {
                                 (format!("loaded {}", path.display()), false)

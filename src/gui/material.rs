@@ -1,4 +1,7 @@
 //! The panel's material section: every field of the surface's [`OceanMaterial`].
+//!
+//! Takes a copy of the material; produces it edited (sliders from the table of ranges, colour
+//! pickers) and whether anything changed.
 
 use bevy_egui::egui::Ui;
 

@@ -56,7 +56,7 @@ use crate::{
     material::OceanMaterial,
     quality::OceanQualityController,
     sea::OceanSea,
-    settings::{OceanSettings, ranges},
+    settings::{OceanRange, OceanSettings, ranges},
     sim::{OceanClock, OceanImages, OceanPassTiming, OceanTexturePrecision},
     sky::OceanSky,
     surface::OceanSurface,
@@ -102,8 +102,8 @@ pub struct OceanEguiState {
     pub settings_path: String,
     /// Path of the EXR/HDR sky the Load button uses. Default empty.
     pub sky_path: String,
-    /// Luminance of a sky image value of 1, cd/m², for loaded skies
-    /// ([`ranges::SKY_BRIGHTNESS`]: 1–10⁶, default 1000).
+    /// Luminance of a sky image value of 1, cd/m², for loaded skies, in [1, 10⁶]. Default 1000
+    /// ([`ranges::SKY_BRIGHTNESS`]).
     pub sky_brightness: f32,
     /// Last result of a load or save: text, and whether it is an error.
     pub status: Option<(String, bool)>,
@@ -120,6 +120,11 @@ pub struct OceanEguiState {
 struct SeaStateRows {
     key: (u64, Option<OceanTexturePrecision>),
     rows: Vec<read_outs::SeaStateRow>,
+}
+
+impl OceanEguiState {
+    /// Every range of the panel's own state ([`ranges::PANEL`]).
+    pub const RANGES: &[OceanRange] = &ranges::PANEL;
 }
 
 impl Default for OceanEguiState {

@@ -1,4 +1,7 @@
 //! The panel's quality section: the level and the automatic controller's GPU-time budget.
+//!
+//! Takes the [`OceanQualityController`] if there is one and the measured GPU time; produces
+//! the edited controller, or the command that inserts or removes it.
 
 use bevy::prelude::*;
 use bevy_egui::egui::{RichText, Ui};

@@ -1,4 +1,7 @@
 //! The panel's read-outs: what the ocean costs, and what sea it simulates.
+//!
+//! Takes Bevy's diagnostics, the [`OceanSea`] and the texture precision; produces rows of text
+//! (the sea state's formatted once per sea revision) drawn in the panel.
 
 use bevy::{diagnostic::FrameTimeDiagnosticsPlugin, time::TimeUpdateStrategy};
 use bevy_egui::egui::{self, RichText, Ui};
@@ -134,7 +137,7 @@ pub(super) fn sea_state_rows(
     );
     row(
         "peak enhancement γ",
-        format!("{:.2}", sea.spectrum.jonswap.gamma),
+        format!("{:.2}", sea.peak_enhancement()),
         None,
     );
     row("peak period", format!("{:.1} s", sea.peak_period), None);

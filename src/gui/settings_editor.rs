@@ -1,4 +1,8 @@
 //! The editor of every [`OceanSettings`] field, for any `egui::Ui`: [`ocean_settings_editor`].
+//!
+//! Takes a copy of the settings and an [`OceanEditorContext`] (the device's FFT limit, whether
+//! a quality level owns the size, the sea); produces the settings edited with widgets drawn
+//! from the table of ranges.
 
 use bevy::reflect::GetPath;
 use bevy_egui::egui::{self, RichText, Ui};

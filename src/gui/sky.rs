@@ -1,4 +1,7 @@
 //! The panel's sky section: Bevy's atmosphere, or an EXR/HDR image loaded from a path.
+//!
+//! Takes the panel's sky path and brightness; produces an [`OceanSky`] for every camera when
+//! a button is pressed.
 
 use std::path::PathBuf;
 

@@ -1,4 +1,7 @@
 //! The panel's widgets: sliders drawn from the table of ranges, colour pickers, sections.
+//!
+//! Takes a value and its [`OceanRange`] (label, bounds, unit, scale, special value); produces
+//! the widget and whether the value changed.
 
 use bevy::prelude::*;
 use bevy_egui::egui::{self, Ui};

@@ -1,5 +1,5 @@
-//! Water shading (design §1.2.6): [`OceanMaterial`], a Bevy [`Material`] that displaces the
-//! [`crate::surface`] clipmap by the simulation's textures and shades it.
+//! Water shading (docs/physics.md, *Water shading*): [`OceanMaterial`], a Bevy [`Material`]
+//! that displaces the [`crate::surface`] clipmap by the simulation's textures and shades it.
 //!
 //! Takes the textures of [`crate::sim::OceanImages`], the scene's first `DirectionalLight`
 //! (direction, colour, illuminance, shadow maps, and the atmosphere's transmittance when the
@@ -8,7 +8,7 @@
 //! fogged, tonemapped (when the camera tonemaps in shader) surface in the forward pass, and the
 //! displaced surface in the depth, normal and shadow prepasses.
 //!
-//! The radiance toward the eye is (design §1.2.6.1, with design-notes §1's corrections)
+//! The radiance toward the eye is (Tessendorf 2004; Atlas's subsurface model, docs/physics.md)
 //!
 //! `L_eye = (1 − F) L_scatter + L_specular + F L_env`, then lerped toward the foam colour by
 //! the foam coverage,
@@ -40,6 +40,7 @@ use bevy::{
     mesh::MeshVertexBufferLayoutRef,
     pbr::{MaterialPipeline, MaterialPipelineKey},
     prelude::*,
+    reflect::GetPath,
     render::{
         render_asset::RenderAssets,
         render_resource::{
@@ -54,7 +55,7 @@ use bevy::{
 use crate::{
     OceanSystems,
     sea::OceanSea,
-    settings::{Checker, MAX_CASCADES, OceanRange, ranges},
+    settings::{Checker, MAX_CASCADES, OceanRange, OceanWarning, ranges},
     sim::OceanImages,
     spectrum,
 };
@@ -95,12 +96,12 @@ pub enum OceanSpecularModel {
     /// the half vector.
     #[default]
     Ggx,
-    /// Normalised Blinn–Phong `(s + 8)/(8π) (N·H)^s` times Schlick Fresnel (the design's
-    /// cheaper alternative; `s` from [`OceanMaterial::shininess`]).
+    /// Normalised Blinn–Phong `(s + 8)/(8π) (N·H)^s` times Schlick Fresnel (Blinn 1977:
+    /// the cheaper alternative; `s` from [`OceanMaterial::shininess`]).
     BlinnPhong,
     /// Beckmann's distribution with Smith masking–shadowing (Walter et al. 2007) and Schlick
-    /// Fresnel: Gaussian microfacet slopes, the distribution the design's interview asks for
-    /// and the one the LEADR-style filter's slope variance maps to exactly (α² = σ²).
+    /// Fresnel: Gaussian microfacet slopes (Beckmann & Spizzichino 1963), the distribution
+    /// the LEADR-style filter's slope variance maps to exactly (α² = σ²).
     Beckmann,
 }
 
@@ -165,7 +166,7 @@ pub struct OceanMaterial {
     /// Air bubble density P_f of clear water, in [0, 1]; foam adds its coverage. Default 0.1.
     pub bubble_density: f32,
     /// Sky light scattered by the water body (irradiance of the environment at the normal times
-    /// C_ss), in [0, 10]. Default 0.3. An extension of the design, which has no ambient term.
+    /// C_ss), in [0, 10]. Default 0.3. An addition to Atlas's model, which has no ambient term.
     pub ambient_scatter: f32,
     /// Foam albedo (linear RGB), each in [0, 1]. Default (0.80, 0.85, 0.87).
     pub foam_color: LinearRgba,
@@ -363,39 +364,24 @@ fn bounded_color(color: LinearRgba, range: &OceanRange, default: LinearRgba) -> 
 }
 
 impl OceanMaterial {
+    /// Every range of the material ([`ranges::MATERIAL`]): one per `f32` field, by its
+    /// reflected path, then the colour channels' ([`ranges::ALBEDO_CHANNEL`],
+    /// [`ranges::RADIANCE_CHANNEL`]).
+    pub const RANGES: &[OceanRange] = &ranges::MATERIAL;
+
     /// Clamps every shading parameter into its documented range (NaN and infinities give the
-    /// default) and returns one message per field that changed. The uniform clamps the same
+    /// default) and returns one warning per field that changed. The uniform clamps the same
     /// way, so an unvalidated material never puts NaN on screen either.
-    pub fn validate(&mut self) -> Vec<String> {
+    pub fn validate(&mut self) -> Vec<OceanWarning> {
         let d = OceanMaterial::default();
-        let mut checker = Checker::default();
-        for (range, value) in [
-            (&ranges::WATER_IOR, &mut self.water_ior),
-            (&ranges::AIR_IOR, &mut self.air_ior),
-            (&ranges::ROUGHNESS, &mut self.roughness),
-            (&ranges::ROUGHNESS_FILTER, &mut self.roughness_filter),
-            (&ranges::SHININESS, &mut self.shininess),
-            (&ranges::CREST_SCATTER, &mut self.crest_scatter),
-            (&ranges::VIEW_SCATTER, &mut self.view_scatter),
-            (&ranges::LAMBERT_SCATTER, &mut self.lambert_scatter),
-            (&ranges::BUBBLE_SCATTER, &mut self.bubble_scatter),
-            (&ranges::BUBBLE_DENSITY, &mut self.bubble_density),
-            (&ranges::AMBIENT_SCATTER, &mut self.ambient_scatter),
-            (&ranges::FOAM_ROUGHNESS, &mut self.foam_roughness),
-            (&ranges::FOAM_STRENGTH, &mut self.foam_strength),
-            (
-                &ranges::ENVIRONMENT_INTENSITY,
-                &mut self.environment_intensity,
-            ),
-            (
-                &ranges::DISPLACEMENT_LOD_BIAS,
-                &mut self.displacement_lod_bias,
-            ),
-        ] {
-            checker.clamp(range, value);
+        let mut checker = Checker::new("OceanMaterial");
+        // Every range but the colour channels' names an `f32` field (tested); the special value
+        // of `planet_radius`, 0, is a flat sea.
+        for range in Self::RANGES {
+            if let Ok(value) = self.path_mut::<f32>(range.field) {
+                checker.clamp(range, value);
+            }
         }
-        // 0, a flat sea, is the range's special value.
-        checker.clamp(&ranges::PLANET_RADIUS, &mut self.planet_radius);
         let mut color =
             |name: &str, c: &mut LinearRgba, range: &OceanRange, default: LinearRgba| {
                 let fixed = bounded_color(*c, range, default);
@@ -434,11 +420,7 @@ impl OceanMaterial {
             radiance,
             d.fallback_sky_horizon,
         );
-        checker
-            .0
-            .into_iter()
-            .map(|w| format!("OceanMaterial.{}: {}", w.field, w.message))
-            .collect()
+        checker.finish()
     }
 }
 
@@ -614,6 +596,7 @@ pub fn sync_ocean_materials(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::settings::ranges::checks;
 
     #[test]
     fn defaults_are_valid_and_bad_values_are_clamped_once() {
@@ -627,10 +610,15 @@ mod tests {
         assert_eq!(warnings.len(), 4, "{warnings:?}");
         for field in ["roughness", "water_ior", "foam_color", "planet_radius"] {
             assert!(
-                warnings.iter().any(|w| w.contains(field)),
+                warnings.iter().any(|w| w.field == field),
                 "{field}: {warnings:?}"
             );
         }
+        assert!(
+            warnings
+                .iter()
+                .all(|w| w.to_string().starts_with("OceanMaterial."))
+        );
         assert_eq!(material.roughness, OceanMaterial::default().roughness);
         assert_eq!(material.water_ior, 1.0);
         assert!(
@@ -640,6 +628,36 @@ mod tests {
         // 0 keeps the flat sea.
         material.planet_radius = 0.0;
         assert!(material.validate().is_empty());
+    }
+
+    /// A new `f32` field without a range, or a range that `validate` misses, fails here.
+    #[test]
+    fn every_f32_field_has_a_range_and_every_range_is_validated() {
+        let colour = "a colour: every channel is clamped to ALBEDO_CHANNEL";
+        let radiance = "a radiance: every channel is clamped to RADIANCE_CHANNEL";
+        checks::assert_every_f32_is_ranged(
+            "OceanMaterial",
+            &OceanMaterial::default(),
+            OceanMaterial::RANGES,
+            &[],
+            &[
+                ("scatter_color", colour),
+                ("bubble_color", colour),
+                ("foam_color", colour),
+                ("fallback_sky_zenith", radiance),
+                ("fallback_sky_horizon", radiance),
+                (
+                    "simulation",
+                    "written by the plugin from the sea, not a setting",
+                ),
+            ],
+        );
+        checks::assert_every_range_is_validated(
+            "OceanMaterial",
+            OceanMaterial::RANGES,
+            &[ranges::ALBEDO_CHANNEL, ranges::RADIANCE_CHANNEL],
+            OceanMaterial::validate,
+        );
     }
 
     #[test]

@@ -2,10 +2,14 @@
 //! once.
 //!
 //! Takes nothing; produces one [`OceanRange`] per numeric field of [`super::OceanSettings`],
-//! [`crate::material::OceanMaterial`], [`crate::surface::OceanSurface`] and
-//! [`crate::quality::OceanQualityController`]. The defaults of those types, their `validate`
-//! methods, the panel's widgets ([`crate::gui`]) and the README's settings table (checked by a
-//! test) all read these constants: a range typed a second time anywhere is a bug.
+//! [`crate::material::OceanMaterial`], [`crate::surface::OceanSurface`],
+//! [`crate::quality::OceanQualityController`], [`crate::query::OceanWaveQuerySettings`],
+//! `OceanStepRepeat`, the panel's state and the debug texture, and one list per
+//! owner ([`SETTINGS`], [`MATERIAL`], …), which the owner exposes as its `RANGES`; [`all`]
+//! chains the lists. The defaults of those types, their `validate` methods, the panel's widgets
+//! and the README's settings table (checked by a test) all read these constants: a range typed
+//! a second time anywhere is a bug. Tests check that every `f32` field of the owners has its
+//! range here and that every range here is in one owner's list.
 
 /// How a slider shows a range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -369,11 +373,42 @@ pub const RADIANCE_CHANNEL: OceanRange = OceanRange::linear(
     "",
 );
 
+/// Every range of `OceanMaterial` ([`crate::material::OceanMaterial::RANGES`]): one per `f32`
+/// field, by its reflected path, then the colour channels'.
+pub const MATERIAL: [OceanRange; 18] = [
+    WATER_IOR,
+    AIR_IOR,
+    ROUGHNESS,
+    ROUGHNESS_FILTER,
+    SHININESS,
+    CREST_SCATTER,
+    VIEW_SCATTER,
+    LAMBERT_SCATTER,
+    BUBBLE_SCATTER,
+    BUBBLE_DENSITY,
+    AMBIENT_SCATTER,
+    FOAM_ROUGHNESS,
+    FOAM_STRENGTH,
+    ENVIRONMENT_INTENSITY,
+    PLANET_RADIUS,
+    DISPLACEMENT_LOD_BIAS,
+    ALBEDO_CHANNEL,
+    RADIANCE_CHANNEL,
+];
+
 // OceanSurface.
 
 /// `base_spacing`.
 pub const BASE_SPACING: OceanRange =
     OceanRange::log("base_spacing", "finest cell", (0.01, 100.0), 0.25, "m");
+/// `ring_cells` (an even number).
+pub const RING_CELLS: OceanRange =
+    OceanRange::linear("ring_cells", "ring half-size", (4.0, 128.0), 32.0, "cells");
+/// `levels`.
+pub const RING_LEVELS: OceanRange = OceanRange::linear("levels", "rings", (1.0, 24.0), 18.0, "");
+
+/// Every range of `OceanSurface` ([`crate::surface::OceanSurface::RANGES`]).
+pub const SURFACE: [OceanRange; 3] = [BASE_SPACING, RING_CELLS, RING_LEVELS];
 
 // OceanQualityController.
 
@@ -386,6 +421,10 @@ pub const HEADROOM: OceanRange = OceanRange::linear("headroom", "headroom", (0.1
 /// `settle`.
 pub const SETTLE: OceanRange = OceanRange::linear("settle", "settle", (0.0, 60.0), 2.0, "s");
 
+/// Every range of `OceanQualityController`
+/// ([`crate::quality::OceanQualityController::RANGES`]).
+pub const QUALITY: [OceanRange; 4] = [BUDGET_MS, PATIENCE, HEADROOM, SETTLE];
+
 // OceanWaveQuerySettings.
 
 /// `cpu_share` of the wave queries' background thread.
@@ -395,14 +434,23 @@ pub const QUERY_CPU_SHARE: OceanRange =
 /// `max_resolution` of the wave queries: texels per side of each cascade's query fields, at
 /// most (rounded up to a power of two); 0 evaluates every cascade at its own size.
 pub const QUERY_MAX_RESOLUTION: OceanRange =
-    OceanRange::log("max_resolution", "query texels", (16.0, 1024.0), 128.0, "")
-        .with_special(0.0, "every cascade at its own size", 128.0);
+    OceanRange::log("max_resolution", "query texels", (16.0, 1024.0), 128.0, "").with_special(
+        0.0,
+        "every cascade at its own size",
+        128.0,
+    );
+
+/// Every range of `OceanWaveQuerySettings` ([`crate::query::OceanWaveQuerySettings::RANGES`]).
+pub const QUERY: [OceanRange; 2] = [QUERY_MAX_RESOLUTION, QUERY_CPU_SHARE];
 
 // OceanStepRepeat.
 
 /// Identical steps one submission records (benchmarks; a game records one).
 pub const STEP_REPEAT: OceanRange =
     OceanRange::linear("repeat", "steps per submission", (1.0, 1000.0), 1.0, "");
+
+/// Every range of `OceanStepRepeat`.
+pub const STEP: [OceanRange; 1] = [STEP_REPEAT];
 
 // OceanEguiState.
 
@@ -415,6 +463,9 @@ pub const SKY_BRIGHTNESS: OceanRange = OceanRange::log(
     "cd/m²",
 );
 
+/// Every range of the panel's state (`OceanEguiState::RANGES`, feature `egui`).
+pub const PANEL: [OceanRange; 1] = [SKY_BRIGHTNESS];
+
 // OceanDebugTexture.
 
 /// `scale` of the debug texture's colour map.
@@ -422,6 +473,26 @@ pub const DEBUG_SCALE: OceanRange = OceanRange::log("scale", "scale", (1.0e-6, 1
 /// `offset` of the debug texture's colour map.
 pub const DEBUG_OFFSET: OceanRange =
     OceanRange::linear("offset", "offset", (-1.0e6, 1.0e6), 0.0, "");
+
+/// Every range of the debug texture
+/// ([`crate::debug_texture::OceanDebugTexture::RANGES`]).
+pub const DEBUG_TEXTURE: [OceanRange; 2] = [DEBUG_SCALE, DEBUG_OFFSET];
+
+/// Every range of the table, owner by owner: [`SETTINGS`], [`MATERIAL`], [`SURFACE`],
+/// [`QUALITY`], [`QUERY`], [`STEP`], [`PANEL`], [`DEBUG_TEXTURE`].
+pub fn all() -> impl Iterator<Item = &'static OceanRange> {
+    let lists: [&'static [OceanRange]; 8] = [
+        &SETTINGS,
+        &MATERIAL,
+        &SURFACE,
+        &QUALITY,
+        &QUERY,
+        &STEP,
+        &PANEL,
+        &DEBUG_TEXTURE,
+    ];
+    lists.into_iter().flatten()
+}
 
 #[cfg(test)]
 mod tests {
@@ -444,221 +515,77 @@ mod tests {
 
     #[test]
     fn every_default_lies_in_its_range() {
-        for range in SETTINGS.iter().chain(&[
-            WATER_IOR,
-            AIR_IOR,
-            ROUGHNESS,
-            ROUGHNESS_FILTER,
-            SHININESS,
-            CREST_SCATTER,
-            VIEW_SCATTER,
-            LAMBERT_SCATTER,
-            BUBBLE_SCATTER,
-            BUBBLE_DENSITY,
-            AMBIENT_SCATTER,
-            FOAM_ROUGHNESS,
-            FOAM_STRENGTH,
-            ENVIRONMENT_INTENSITY,
-            PLANET_RADIUS,
-            DISPLACEMENT_LOD_BIAS,
-            BASE_SPACING,
-            BUDGET_MS,
-            PATIENCE,
-            HEADROOM,
-            SETTLE,
-            SKY_BRIGHTNESS,
-            QUERY_CPU_SHARE,
-            DEBUG_SCALE,
-            DEBUG_OFFSET,
-        ]) {
+        for range in all() {
             assert!(range.min < range.max, "{range:?}");
             assert!(range.contains(range.default), "{range:?}");
             assert_eq!(range.clamp(f32::NAN), range.default);
         }
     }
+
+    /// A range added to the table but to no owner's list fails here, and so does an owner whose
+    /// `RANGES` is not its list of the table.
+    #[test]
+    fn the_owners_lists_hold_every_range_of_the_table_once() {
+        let declared = include_str!("ranges.rs")
+            .lines()
+            .take_while(|line| line.trim() != "#[cfg(test)]")
+            .filter(|line| {
+                line.strip_prefix("pub const ")
+                    .and_then(|rest| rest.split_once(':'))
+                    .is_some_and(|(_, ty)| ty.trim_start().starts_with("OceanRange"))
+            })
+            .count();
+        let listed: Vec<&OceanRange> = all().collect();
+        assert_eq!(listed.len(), declared, "every range in exactly one list");
+        for (i, range) in listed.iter().enumerate() {
+            assert!(!listed[..i].contains(range), "{range:?} is listed twice");
+        }
+        #[cfg(feature = "egui")]
+        let panel: &[OceanRange] = &crate::gui::OceanEguiState::RANGES;
+        // Without the feature there is no panel: its list is the table's alone.
+        #[cfg(not(feature = "egui"))]
+        let panel: &[OceanRange] = &PANEL;
+        let owners: [(&str, &[OceanRange], &[OceanRange]); 7] = [
+            (
+                "OceanSettings",
+                &crate::settings::OceanSettings::RANGES,
+                &SETTINGS,
+            ),
+            (
+                "OceanMaterial",
+                &crate::material::OceanMaterial::RANGES,
+                &MATERIAL,
+            ),
+            (
+                "OceanSurface",
+                &crate::surface::OceanSurface::RANGES,
+                &SURFACE,
+            ),
+            (
+                "OceanQualityController",
+                &crate::quality::OceanQualityController::RANGES,
+                &QUALITY,
+            ),
+            (
+                "OceanWaveQuerySettings",
+                &crate::query::OceanWaveQuerySettings::RANGES,
+                &QUERY,
+            ),
+            (
+                "OceanDebugTexture",
+                &crate::debug_texture::OceanDebugTexture::RANGES,
+                &DEBUG_TEXTURE,
+            ),
+            ("OceanEguiState", panel, &PANEL),
+        ];
+        for (owner, ranges, table) in owners {
+            assert_eq!(ranges, table, "{owner}::RANGES");
+        }
+    }
 }
 
 #[cfg(test)]
-mod documentation {
-    //! The README's settings table and the doc comments of every field say what the table of
-    //! ranges says.
+pub(crate) mod checks;
 
-    use super::*;
-
-    /// A number as the README or a doc comment writes it: `−180`, `10 000`, `10⁷`, `0.01`.
-    fn parse_number(text: &str) -> Option<f32> {
-        const SUPERSCRIPTS: &str = "⁰¹²³⁴⁵⁶⁷⁸⁹";
-        let text: String = text
-            .trim()
-            .trim_end_matches(['.', ',', ')'])
-            .replace(['\u{2009}', ' ', '_'], "")
-            .replace('−', "-");
-        if let Some(power) = text.strip_prefix("10").filter(|p| !p.is_empty())
-            && power.chars().all(|c| SUPERSCRIPTS.contains(c))
-        {
-            let exponent: String = power
-                .chars()
-                .map(|c| {
-                    let digit = SUPERSCRIPTS.chars().position(|s| s == c).unwrap_or(0);
-                    char::from(b'0' + digit as u8)
-                })
-                .collect();
-            return Some(10f32.powi(exponent.parse().ok()?));
-        }
-        text.parse().ok()
-    }
-
-    fn close(a: f32, b: f32) -> bool {
-        (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1e-6)
-    }
-
-    /// The README key of a range's row.
-    fn readme_key(range: &OceanRange) -> &'static str {
-        if *range == TILE_LENGTH {
-            "cascades[i].tile_length"
-        } else {
-            range.field
-        }
-    }
-
-    #[test]
-    fn the_readme_settings_table_follows_the_ranges() {
-        let readme = include_str!("../../README.md");
-        for range in &SETTINGS {
-            let key = format!("| `{}` |", readme_key(range));
-            let row = readme
-                .lines()
-                .find(|line| line.starts_with(&key))
-                .unwrap_or_else(|| panic!("README has no settings row {key}"));
-            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
-            let (unit, values, default) = (cells[2], cells[3], cells[4]);
-            let expected_unit = if range.unit.is_empty() {
-                "–"
-            } else {
-                range.unit
-            };
-            assert_eq!(unit, expected_unit, "{key} unit");
-            assert!(
-                values.contains(&range.readme_range()),
-                "{key}: range {values:?}, the table says {}",
-                range.readme_range()
-            );
-            if *range == DEPTH {
-                assert_eq!(default, "`Deep`");
-            } else {
-                assert_eq!(default, range.readme_default(), "{key} default");
-            }
-        }
-    }
-
-    /// The doc comment of `pub <field>:` in `source`.
-    fn field_doc(source: &str, field: &str) -> String {
-        let lines: Vec<&str> = source.lines().collect();
-        let at = lines
-            .iter()
-            .position(|l| l.trim_start().starts_with(&format!("pub {field}:")))
-            .unwrap_or_else(|| panic!("no field {field}"));
-        let mut doc = Vec::new();
-        for line in lines[..at].iter().rev() {
-            match line.trim_start().strip_prefix("///") {
-                Some(text) => doc.push(text.trim()),
-                None => break,
-            }
-        }
-        doc.reverse();
-        doc.join(" ")
-    }
-
-    /// Checks "in [min, max]" and "Default d" in a field's doc comment.
-    fn check_doc(source: &str, field: &str, range: &OceanRange, check_default: bool) {
-        let doc = field_doc(source, field);
-        let bracket = doc
-            .find("in [")
-            .map(|i| &doc[i + 4..])
-            .and_then(|rest| rest.split_once(']'))
-            .map_or_else(
-                || panic!("{field}: no \"in [min, max]\" in {doc:?}"),
-                |(inside, _)| inside,
-            );
-        let (min, max) = bracket
-            .split_once(", ")
-            .and_then(|(a, b)| Some((parse_number(a)?, parse_number(b)?)))
-            .unwrap_or_else(|| panic!("{field}: cannot read [{bracket}]"));
-        assert!(
-            close(min, range.min) && close(max, range.max),
-            "{field}: the doc says [{min}, {max}], the table [{}, {}]",
-            range.min,
-            range.max
-        );
-        if check_default {
-            let default = doc
-                .split("Default ")
-                .nth(1)
-                .map(|rest| {
-                    let end = rest
-                        .find(|c: char| !(c.is_ascii_digit() || " .,−-⁰¹²³⁴⁵⁶⁷⁸⁹".contains(c)))
-                        .unwrap_or(rest.len());
-                    &rest[..end]
-                })
-                .and_then(parse_number)
-                .unwrap_or_else(|| panic!("{field}: no \"Default <number>\" in {doc:?}"));
-            assert!(
-                close(default, range.default),
-                "{field}: the doc says default {default}, the table {}",
-                range.default
-            );
-        }
-    }
-
-    #[test]
-    fn doc_comments_follow_the_ranges() {
-        let settings = include_str!("mod.rs");
-        for range in SETTINGS
-            .iter()
-            .filter(|r| ![DEPTH, WIND_DIRECTION].contains(r))
-        {
-            let field = range.field.rsplit('.').next().unwrap_or(range.field);
-            check_doc(settings, field, range, true);
-        }
-        let material = include_str!("../material/mod.rs");
-        for range in [
-            WATER_IOR,
-            AIR_IOR,
-            ROUGHNESS,
-            ROUGHNESS_FILTER,
-            SHININESS,
-            CREST_SCATTER,
-            VIEW_SCATTER,
-            LAMBERT_SCATTER,
-            BUBBLE_SCATTER,
-            BUBBLE_DENSITY,
-            AMBIENT_SCATTER,
-            FOAM_ROUGHNESS,
-            FOAM_STRENGTH,
-            ENVIRONMENT_INTENSITY,
-            PLANET_RADIUS,
-            DISPLACEMENT_LOD_BIAS,
-        ] {
-            check_doc(material, range.field, &range, true);
-        }
-        check_doc(
-            include_str!("../surface/mod.rs"),
-            "base_spacing",
-            &BASE_SPACING,
-            true,
-        );
-        let quality = include_str!("../quality.rs");
-        for range in [BUDGET_MS, PATIENCE, HEADROOM, SETTLE] {
-            check_doc(quality, range.field, &range, true);
-        }
-    }
-
-    #[test]
-    fn numbers_parse_as_written() {
-        assert_eq!(parse_number("10⁷"), Some(1e7));
-        assert_eq!(parse_number("10 000 000"), Some(1e7));
-        assert_eq!(parse_number("−180"), Some(-180.0));
-        assert_eq!(parse_number("0.6."), Some(0.6));
-        assert_eq!(parse_number("10"), Some(10.0));
-    }
-}
+#[cfg(test)]
+mod documentation;

@@ -31,7 +31,7 @@ use crate::{
     OceanSystems,
     material::OceanMaterial,
     sea::OceanSea,
-    settings::{Checker, ranges},
+    settings::{Checker, OceanRange, OceanWarning, ranges},
     sim::OceanDemand,
 };
 use clipmap::{ClipmapLayout, build_clipmap};
@@ -59,39 +59,45 @@ impl Default for OceanSurface {
     fn default() -> Self {
         Self {
             base_spacing: ranges::BASE_SPACING.default,
-            ring_cells: 32,
-            levels: 18,
+            ring_cells: ranges::RING_CELLS.default as u32,
+            levels: ranges::RING_LEVELS.default as u32,
         }
     }
 }
 
 impl OceanSurface {
-    /// Clamps every field into its range, warning once per changed field.
-    pub fn validate(&mut self) -> Vec<String> {
-        let mut checker = Checker::default();
-        checker.clamp(&ranges::BASE_SPACING, &mut self.base_spacing);
-        let mut warnings: Vec<String> = checker
-            .0
-            .into_iter()
-            .map(|w| format!("OceanSurface.{}: {}", w.field, w.message))
-            .collect();
-        let cells = (self.ring_cells.clamp(4, 128) / 2) * 2;
+    /// Every range of the surface ([`ranges::SURFACE`]).
+    pub const RANGES: &[OceanRange] = &ranges::SURFACE;
+
+    /// Clamps every field into its range, one warning per changed field.
+    pub fn validate(&mut self) -> Vec<OceanWarning> {
+        let mut c = Checker::new("OceanSurface");
+        c.clamp(&ranges::BASE_SPACING, &mut self.base_spacing);
+        let range = &ranges::RING_CELLS;
+        let cells = (self.ring_cells.clamp(range.min as u32, range.max as u32) / 2) * 2;
         if cells != self.ring_cells {
-            warnings.push(format!(
-                "OceanSurface::ring_cells = {} must be even and in [4, 128]; using {cells}",
-                self.ring_cells
-            ));
+            c.warn(
+                range.field,
+                format!(
+                    "{} must be even and in [{}, {}]; using {cells}",
+                    self.ring_cells, range.min, range.max
+                ),
+            );
             self.ring_cells = cells;
         }
-        let levels = self.levels.clamp(1, 24);
+        let range = &ranges::RING_LEVELS;
+        let levels = self.levels.clamp(range.min as u32, range.max as u32);
         if levels != self.levels {
-            warnings.push(format!(
-                "OceanSurface::levels = {} is outside [1, 24]; using {levels}",
-                self.levels
-            ));
+            c.warn(
+                range.field,
+                format!(
+                    "{} is outside [{}, {}]; using {levels}",
+                    self.levels, range.min, range.max
+                ),
+            );
             self.levels = levels;
         }
-        warnings
+        c.finish()
     }
 
     /// The mesh layout of these (validated) settings.
@@ -231,5 +237,42 @@ pub fn update_ocean_surface_bounds(
         if aabb != Some(&bounds) {
             commands.entity(entity).insert(bounds);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::ranges::checks;
+
+    /// A new `f32` field without a range, or a range that `validate` misses, fails here.
+    #[test]
+    fn every_f32_field_has_a_range_and_every_range_is_validated() {
+        checks::assert_every_f32_is_ranged(
+            "OceanSurface",
+            &OceanSurface::default(),
+            OceanSurface::RANGES,
+            &[],
+            &[],
+        );
+        checks::assert_every_range_is_validated(
+            "OceanSurface",
+            OceanSurface::RANGES,
+            &[],
+            OceanSurface::validate,
+        );
+    }
+
+    #[test]
+    fn the_defaults_are_valid_and_an_odd_ring_is_made_even() {
+        let mut surface = OceanSurface::default();
+        assert!(surface.validate().is_empty());
+        surface.ring_cells = 33;
+        let warnings = surface.validate();
+        assert_eq!(surface.ring_cells, 32);
+        assert_eq!(
+            warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
+            ["OceanSurface.ring_cells: 33 must be even and in [4, 128]; using 32"]
+        );
     }
 }
