@@ -1,0 +1,222 @@
+//! One sample of the water: [`OceanWaterSample`], the fields it is computed from
+//! ([`OceanWaveFields`]: each cascade's grid of interleaved texels, sampled bilinearly and
+//! periodically) and the Newton inversion of the horizontal displacement that finds the surface
+//! point above a query point.
+//!
+//! Takes fields evaluated at one time ([`super::evaluate`]); produces the water above any world
+//! point at that time or near it (the fields moved with their time derivatives).
+
+use bevy::math::{DVec2, DVec3};
+
+/// Most Newton steps of the displacement inversion.
+pub const MAX_ITERATIONS: u32 = 12;
+/// Residual |x⃗₀ + λD(x⃗₀) − x⃗| at which the inversion stops, m.
+pub const TOLERANCE: f64 = 1e-6;
+
+/// The texture coordinate at which a linear sampler of a cascade's textures (tile `tile_length`,
+/// `n` texels) returns the field at world position `world`: texel i holds the field at
+/// x = i·L/N, and texel centres are at (i + ½)/N.
+pub fn texture_coordinate(world: DVec2, tile_length: f64, n: u32) -> DVec2 {
+    world / tile_length + DVec2::splat(0.5 / f64::from(n))
+}
+
+/// The water surface above one world point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OceanWaterSample {
+    /// Height of the water surface above the query point, m.
+    pub height: f64,
+    /// Unit surface normal there.
+    pub normal: DVec3,
+    /// Jacobian determinant of the choppy displacement there (below the foam threshold: foam).
+    pub jacobian: f64,
+    /// Velocity of the water surface there (the orbital velocity of the surface particle),
+    /// m/s: (λ ∂D_x/∂t, ∂h/∂t, λ ∂D_z/∂t).
+    pub velocity: DVec3,
+    /// The undisplaced grid position x⃗₀ whose surface point lies above the query point, m.
+    pub source: DVec2,
+    /// |x⃗₀ + λD(x⃗₀) − x⃗|, m: how far from the query point the found surface point lies.
+    pub residual: f64,
+    /// Newton steps taken.
+    pub iterations: u32,
+    /// The simulated time of the fields the sample was computed from, s; the sample was moved
+    /// from there to the time asked with the fields' time derivatives. `None` before any
+    /// fields exist ([`OceanWaves`](super::OceanWaves) just started): the sample is then the
+    /// still sea level.
+    pub fields_time: Option<f64>,
+}
+
+impl OceanWaterSample {
+    /// Still water at sea level (what [`OceanWaves`](super::OceanWaves) answers before its first
+    /// fields).
+    pub fn still(point: DVec2) -> Self {
+        Self {
+            height: 0.0,
+            normal: DVec3::Y,
+            jacobian: 1.0,
+            velocity: DVec3::ZERO,
+            source: point,
+            residual: 0.0,
+            iterations: 0,
+            fields_time: None,
+        }
+    }
+}
+
+/// Every field of every cascade, summed at a world point.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct PointFields {
+    pub(super) height: f64,
+    pub(super) displacement: DVec2,
+    pub(super) slope: DVec2,
+    pub(super) dx_dx: f64,
+    pub(super) dz_dz: f64,
+    pub(super) dx_dz: f64,
+    pub(super) velocity: DVec3,
+}
+
+/// The eleven real fields of one texel, interleaved (one cache line per texel, so a bilinear
+/// sample of every field touches four lines, not forty-four): h, ∂D_x/∂z, ∂h/∂x, ∂h/∂z, D_x,
+/// D_z, ∂D_x/∂x, ∂D_z/∂z, ∂h/∂t, ∂D_x/∂t, ∂D_z/∂t and padding; aligned to 64 bytes so no texel
+/// straddles two lines.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub(super) struct Texel(pub(super) [f32; 12]);
+
+/// One cascade's fields at one time on its query grid, stored transposed (`texels[i·n + j]` is
+/// column i, row j).
+#[derive(Clone, Debug)]
+pub(super) struct FieldGrid {
+    pub(super) n: usize,
+    pub(super) tile_length: f64,
+    pub(super) texels: Vec<Texel>,
+}
+
+impl FieldGrid {
+    /// Adds this cascade's fields at world point `world` (bilinear, periodic), moved `dt`
+    /// seconds forward with their time derivatives, to `sum`.
+    fn add_fields(&self, world: DVec2, dt: f64, choppiness: f64, sum: &mut PointFields) {
+        let n = self.n;
+        let t = world * (n as f64 / self.tile_length);
+        let (i0, j0) = (t.x.floor(), t.y.floor());
+        let (fx, fz) = (t.x - i0, t.y - j0);
+        // N is a power of two: wrap with a mask (an f64 remainder costs more than the lookups).
+        let mask = n as i64 - 1;
+        let wrap = |v: f64| (v as i64 & mask) as usize;
+        let (i0, j0) = (wrap(i0), wrap(j0));
+        let (i1, j1) = ((i0 + 1) & mask as usize, (j0 + 1) & mask as usize);
+        let mut f = [0.0f64; 11];
+        for (at, w) in [
+            (i0 * n + j0, (1.0 - fx) * (1.0 - fz)),
+            (i1 * n + j0, fx * (1.0 - fz)),
+            (i0 * n + j1, (1.0 - fx) * fz),
+            (i1 * n + j1, fx * fz),
+        ] {
+            let texel = &self.texels[at];
+            for (sum, &value) in f.iter_mut().zip(&texel.0) {
+                *sum += f64::from(value) * w;
+            }
+        }
+        sum.height += f[0] + dt * f[8];
+        sum.dx_dz += f[1];
+        sum.slope += DVec2::new(f[2], f[3]);
+        sum.displacement += DVec2::new(f[4] + dt * f[9], f[5] + dt * f[10]);
+        sum.dx_dx += f[6];
+        sum.dz_dz += f[7];
+        sum.velocity += DVec3::new(choppiness * f[9], f[8], choppiness * f[10]);
+    }
+}
+
+/// Every cascade's fields at one time: what samples are computed from.
+#[derive(Clone, Debug)]
+pub struct OceanWaveFields {
+    /// The simulated time of the fields, s.
+    pub time: f64,
+    pub(super) choppiness: f64,
+    pub(super) cascades: Vec<FieldGrid>,
+}
+
+impl OceanWaveFields {
+    /// Every field summed over the cascades at `world`, moved `dt` seconds forward.
+    pub(super) fn fields_at(&self, world: DVec2, dt: f64) -> PointFields {
+        let mut sum = PointFields::default();
+        for cascade in &self.cascades {
+            cascade.add_fields(world, dt, self.choppiness, &mut sum);
+        }
+        sum
+    }
+
+    /// The water above `target` (world x, z in m) at `time` (s): these fields moved to it with
+    /// their time derivatives.
+    pub fn sample(&self, target: DVec2, time: f64) -> OceanWaterSample {
+        let dt = time - self.time;
+        let lambda = self.choppiness;
+        let mut source = target;
+        let mut fields = self.fields_at(source, dt);
+        let mut iterations = 0;
+        let mut residual = (source + lambda * fields.displacement - target).length();
+        while residual > TOLERANCE && iterations < MAX_ITERATIONS {
+            let r = source + lambda * fields.displacement - target;
+            // Newton: J Δ = −r with J = I + λ∇D; a fold (det ≤ 0) falls back to a damped step.
+            let (a, b, d) = (
+                1.0 + lambda * fields.dx_dx,
+                lambda * fields.dx_dz,
+                1.0 + lambda * fields.dz_dz,
+            );
+            let det = a * d - b * b;
+            let step = if det > 0.05 {
+                DVec2::new(d * r.x - b * r.y, a * r.y - b * r.x) / det
+            } else {
+                0.5 * r
+            };
+            source -= step;
+            fields = self.fields_at(source, dt);
+            residual = (source + lambda * fields.displacement - target).length();
+            iterations += 1;
+        }
+        let tangent_x = DVec3::new(
+            1.0 + lambda * fields.dx_dx,
+            fields.slope.x,
+            lambda * fields.dx_dz,
+        );
+        let tangent_z = DVec3::new(
+            lambda * fields.dx_dz,
+            fields.slope.y,
+            1.0 + lambda * fields.dz_dz,
+        );
+        let jacobian = (1.0 + lambda * fields.dx_dx) * (1.0 + lambda * fields.dz_dz)
+            - (lambda * fields.dx_dz).powi(2);
+        OceanWaterSample {
+            height: fields.height,
+            normal: tangent_z.cross(tangent_x).normalize_or(DVec3::Y),
+            jacobian,
+            velocity: fields.velocity,
+            source,
+            residual,
+            iterations,
+            fields_time: Some(self.time),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{
+        query::{OceanWaveQuery, tests::settings},
+        sea::OceanSea,
+    };
+
+    #[test]
+    fn the_found_surface_point_lies_above_the_query() {
+        let mut query = OceanWaveQuery::new(&OceanSea::new(&settings()));
+        let mut worst: f64 = 0.0;
+        for i in 0..400 {
+            let p = DVec2::new(f64::from(i) * 3.7 - 700.0, f64::from(i % 37) * 11.3 - 200.0);
+            let sample = query.sample(p, 42.0);
+            assert!(sample.height.is_finite() && sample.normal.is_finite());
+            assert!(sample.normal.y > 0.0 && (sample.normal.length() - 1.0).abs() < 1e-12);
+            worst = worst.max(sample.residual);
+        }
+        assert!(worst <= TOLERANCE * 10.0, "worst residual {worst} m");
+    }
+}
