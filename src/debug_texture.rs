@@ -1,12 +1,14 @@
 //! Debug texture: any output texture of any cascade, or its initial spectrum, as an image a GUI
 //! can show (the panel of `OceanEguiPlugin` does).
 //!
-//! Takes an [`OceanDebugTexture`] resource (what to show) and the simulation's outputs
-//! ([`OceanImages`], the h₀ buffer) and produces, every frame after the simulation, the RGBA8
-//! image [`OceanDebugTexture::image`] of N×N texels (`debug_texture.wgsl`): a channel value v
-//! maps to t = ½ + ½ (v − offset)/scale through [`diverging`] (blue, white, red); the spectrum
-//! shows log₁₀|h₀(k⃗)| over [offset − scale, offset] in grey, k⃗ = 0 in the centre. Nothing runs
-//! while [`OceanDebugTexture::enabled`] is false.
+//! Takes an [`OceanDebugTexture`] resource (what to show) and the simulation's outputs on the
+//! GPU ([`OceanGpuOutputs`]: the textures of [`OceanImages`] and the h₀ buffer, while
+//! [`OceanSimulationStatus`] says they are the current sea's) and produces, every frame after
+//! the simulation ([`OceanRenderSystems::Simulate`]), the RGBA8 image
+//! [`OceanDebugTexture::image`] of N×N texels (`debug_texture.wgsl`): a channel value v maps to
+//! t = ½ + ½ (v − offset)/scale through [`diverging`] (blue, white, red); the spectrum shows
+//! log₁₀|h₀(k⃗)| over [offset − scale, offset] in grey, k⃗ = 0 in the centre. Nothing runs while
+//! [`OceanDebugTexture::enabled`] is false.
 
 use bevy::{
     asset::{RenderAssetUsages, embedded_asset, load_embedded_asset},
@@ -31,8 +33,8 @@ use bevy::{
 
 use crate::{
     OceanSystems,
-    settings::{Checker, ranges},
-    sim::{ExtractedOcean, OceanBuffers, OceanImages, OceanSimulationStatus, ocean_simulation},
+    settings::{Checker, OceanRange, OceanWarning, ranges},
+    sim::{OceanGpuOutputs, OceanImages, OceanRenderSystems, OceanSimulationStatus},
 };
 
 /// Edge of the debug pass's 2D workgroups.
@@ -115,7 +117,8 @@ pub struct OceanDebugTexture {
     pub cascade: u32,
     /// Channel 0–3 (r, g, b, a; clamped to the source's channels). Default 1 (height).
     pub channel: u32,
-    /// Value shown white (textures), or the top of the log₁₀ range (spectrum), in [-10⁶, 10⁶]. Default 0.
+    /// Value shown white (textures), or the top of the log₁₀ range (spectrum), in [−10⁶, 10⁶].
+    /// Default 0.
     pub offset: f32,
     /// Value distance from `offset` shown fully blue or red (textures), or the decades shown
     /// (spectrum), in [10⁻⁶, 10⁶]. Default 1.
@@ -136,6 +139,20 @@ impl Default for OceanDebugTexture {
             scale: ranges::DEBUG_SCALE.default,
             image: Handle::default(),
         }
+    }
+}
+
+impl OceanDebugTexture {
+    /// Every range of this type ([`Self::scale`], [`Self::offset`]), for tests and tools.
+    pub const RANGES: [OceanRange; 2] = [ranges::DEBUG_SCALE, ranges::DEBUG_OFFSET];
+
+    /// Clamps `scale` and `offset` into their ranges, one warning per changed field (`cascade`
+    /// and `channel` follow the simulation: the plugin clamps them every frame).
+    pub fn validate(&mut self) -> Vec<OceanWarning> {
+        let mut c = Checker::new("OceanDebugTexture");
+        c.clamp(&ranges::DEBUG_SCALE, &mut self.scale);
+        c.clamp(&ranges::DEBUG_OFFSET, &mut self.offset);
+        c.finish()
     }
 }
 
@@ -172,13 +189,15 @@ impl Plugin for OceanDebugTexturePlugin {
         render_app
             .add_systems(
                 Render,
-                prepare_debug_texture.in_set(RenderSystems::PrepareBindGroups),
+                prepare_debug_texture
+                    .in_set(RenderSystems::PrepareBindGroups)
+                    .after(OceanRenderSystems::Plan),
             )
             .add_systems(
                 RenderGraph,
                 draw_debug_texture
                     .in_set(RenderGraphSystems::Render)
-                    .after(ocean_simulation)
+                    .after(OceanRenderSystems::Simulate)
                     .before(camera_driver),
             );
     }
@@ -230,18 +249,13 @@ fn update_debug_texture_image(
         debug.cascade = cascade;
         debug.channel = channel;
     }
-    let (mut scale, mut offset) = (debug.scale, debug.offset);
-    let mut c = Checker::default();
-    c.clamp(&ranges::DEBUG_SCALE, &mut scale);
-    c.clamp(&ranges::DEBUG_OFFSET, &mut offset);
-    for warning in c.0 {
-        warn!(
-            "bevy_ocean: OceanDebugTexture.{}: {}",
-            warning.field, warning.message
-        );
+    // A warning is a changed field: only then is the resource marked changed.
+    let warnings = debug.bypass_change_detection().validate();
+    if !warnings.is_empty() {
+        debug.set_changed();
     }
-    if (scale, offset) != (debug.scale, debug.offset) {
-        (debug.scale, debug.offset) = (scale, offset);
+    for warning in warnings {
+        warn!("bevy_ocean: {warning}");
     }
 }
 
@@ -317,7 +331,8 @@ fn drop_debug_bind_group(commands: &mut Commands, existing: Option<&DebugTexture
 }
 
 /// Writes the uniform and binds the chosen texture, the h₀ buffer and the image: only when one
-/// of them changes (a frame that shows the same texture the same way writes nothing).
+/// of them changes (a frame that shows the same texture the same way writes nothing). Runs after
+/// the step plan, whose [`OceanSimulationStatus`] says whether the outputs are the current sea's.
 #[expect(
     clippy::too_many_arguments,
     reason = "a prepare system takes what it binds"
@@ -325,8 +340,7 @@ fn drop_debug_bind_group(commands: &mut Commands, existing: Option<&DebugTexture
 fn prepare_debug_texture(
     mut commands: Commands,
     debug: Option<Res<OceanDebugTexture>>,
-    ocean: Option<Res<ExtractedOcean>>,
-    buffers: Option<Res<OceanBuffers>>,
+    outputs: Option<Res<OceanGpuOutputs>>,
     status: Option<Res<OceanSimulationStatus>>,
     pipeline: Option<Res<DebugTexturePipeline>>,
     gpu_images: Res<RenderAssets<GpuImage>>,
@@ -335,30 +349,27 @@ fn prepare_debug_texture(
     queue: Res<RenderQueue>,
     existing: Option<ResMut<DebugTextureBindGroup>>,
 ) {
-    let (Some(debug), Some(ocean), Some(buffers), Some(pipeline)) =
-        (debug, ocean, buffers, pipeline)
-    else {
+    let (Some(debug), Some(outputs), Some(pipeline)) = (debug, outputs, pipeline) else {
         drop_debug_bind_group(&mut commands, existing.as_deref());
         return;
     };
     let request = &*debug;
-    let images = &ocean.images;
+    let images = &outputs.images;
+    // The outputs exist for the extracted sea's buffers and textures; their fields are that
+    // sea's once the plan says so (nonzero revision).
     if !request.enabled
-        || !status.is_some_and(|status| status.simulates(&ocean.sea))
-        || buffers.fft_size != images.fft_size
-        || buffers.foam_size != images.foam_size
+        || !status.is_some_and(|status| status.sea_revision != 0)
         || request.cascade >= images.cascades
     {
         drop_debug_bind_group(&mut commands, existing.as_deref());
         return;
     }
     let source = match request.source {
-        OceanDebugSource::Displacement | OceanDebugSource::InitialSpectrum => &images.displacement,
-        OceanDebugSource::Derivatives => &images.derivatives,
-        OceanDebugSource::Foam => &images.foam,
+        OceanDebugSource::Displacement | OceanDebugSource::InitialSpectrum => &outputs.displacement,
+        OceanDebugSource::Derivatives => &outputs.derivatives,
+        OceanDebugSource::Foam => &outputs.foam,
     };
-    let (Some(source), Some(target)) = (gpu_images.get(source), gpu_images.get(&request.image))
-    else {
+    let Some(target) = gpu_images.get(&request.image) else {
         drop_debug_bind_group(&mut commands, existing.as_deref());
         return;
     };
@@ -380,8 +391,8 @@ fn prepare_debug_texture(
         scale: request.scale,
     };
     let key = (
-        source.texture_view.id(),
-        buffers.h0.id(),
+        source.id(),
+        outputs.initial_spectrum.id(),
         target.texture_view.id(),
     );
     if let Some(mut existing) = existing
@@ -405,8 +416,8 @@ fn prepare_debug_texture(
         &cache.get_bind_group_layout(&pipeline.layout),
         &BindGroupEntries::sequential((
             binding,
-            &source.texture_view,
-            buffers.h0.as_entire_binding(),
+            source,
+            outputs.initial_spectrum.as_entire_binding(),
             &target.texture_view,
         )),
     );
@@ -460,6 +471,22 @@ mod tests {
             assert!(diverging(b)[0] >= diverging(a)[0]);
             assert!(diverging(b + 0.5)[2] <= diverging(a + 0.5)[2]);
         }
+    }
+
+    #[test]
+    fn validation_clamps_scale_and_offset_into_their_ranges() {
+        let mut debug = OceanDebugTexture::default();
+        assert!(debug.validate().is_empty());
+        assert_eq!(OceanDebugTexture::RANGES[0].field, "scale");
+        assert_eq!(OceanDebugTexture::RANGES[1].field, "offset");
+        debug.scale = 0.0;
+        debug.offset = f32::NAN;
+        let warnings = debug.validate();
+        assert_eq!(warnings.len(), 2, "{warnings:?}");
+        assert!(warnings.iter().all(|w| w.owner == "OceanDebugTexture"));
+        assert_eq!(debug.scale, ranges::DEBUG_SCALE.min);
+        assert_eq!(debug.offset, ranges::DEBUG_OFFSET.default);
+        assert!(debug.validate().is_empty());
     }
 
     #[test]

@@ -22,7 +22,8 @@
 //! - **Reference** ([`mod@reference`]): the whole simulation in f64 on the CPU (rustfft), the
 //!   ground truth of the GPU tests.
 //!
-//! Corrections to the design document are listed in each module's documentation.
+//! The physics the code follows, formula by formula with its papers, is in `docs/physics.md`
+//! in the repository; each module's documentation cites the papers it follows.
 //!
 //! ## Data flow
 //!
@@ -97,12 +98,18 @@ pub mod prelude {
     pub use crate::settings::{
         OceanCascade, OceanDepth, OceanFftAlgorithm, OceanFields, OceanFoamSettings, OceanSettings,
     };
-    pub use crate::sim::{OceanClock, OceanImages, OceanTexturePrecision, OceanUpdatePolicy};
+    pub use crate::sim::{
+        OceanClock, OceanImages, OceanRenderSystems, OceanTexturePrecision, OceanUpdatePolicy,
+    };
     pub use crate::sky::OceanSky;
     pub use crate::surface::{OceanCamera, OceanSurface};
 }
 
-/// System sets of the ocean in the main world's `PostUpdate`, in this order.
+pub use settings::OceanWarning;
+pub use sim::OceanRenderSystems;
+
+/// System sets of the ocean in the main world's `PostUpdate`, in this order; the render world's
+/// are [`OceanRenderSystems`].
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum OceanSystems {
     /// Validates the settings and derives [`sea::OceanSea`].
@@ -128,6 +135,9 @@ impl Plugin for OceanPlugin {
         ));
     }
 }
+
+#[cfg(test)]
+mod doc_files;
 
 #[cfg(test)]
 mod tests {

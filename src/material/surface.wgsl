@@ -1,11 +1,13 @@
 // The ocean surface's shared code: the material's bindings, the placement and displacement of
 // the clipmap's vertices (mirrored by src/surface/clipmap.rs `place_vertex`), and the per-pixel
 // sampling of every cascade (normal, foam, filtered-out slope variance). Import-only library;
-// its constants come from Rust as shader defs (`surface_shader_defs`).
+// its constants come from Rust as shader defs (`surface_shader_defs`). Texture coordinates and
+// filtering by hand come from the simulation's `bevy_ocean::sampling` (src/sim/sampling.wgsl).
 
 #define_import_path bevy_ocean::surface
 
 #import bevy_pbr::mesh_functions::get_world_from_local
+#import bevy_ocean::sampling::{texture_coordinate, trilinear_any_lod}
 
 // `GpuOceanMaterial` in src/material/mod.rs, field for field.
 struct OceanMaterial {
@@ -52,52 +54,6 @@ struct SurfaceVertex {
     normal: vec3<f32>,
 }
 
-// Where a cascade's textures hold world point `x` (m): texel i holds the field at x = i·L/N and
-// texel centres are at (i + ½)/N, so the coordinate is x/L + ½/N; box-filtered mips keep that
-// mapping at every level (the CPU mirror is `query::texture_coordinate`).
-fn texture_coordinate(x: vec2<f32>, tile: f32) -> vec2<f32> {
-    return x / tile + vec2(0.5 / material.fft_size);
-}
-
-// Bilinear sample of mip `level` of layer `layer` at `uv` (repeating), from textureLoad and f32
-// arithmetic.
-fn load_bilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, level: u32) -> vec4<f32> {
-    let size = vec2<i32>(textureDimensions(t, level));
-    let p = fract(uv) * vec2<f32>(size) - 0.5;
-    let base = floor(p);
-    let f = p - base;
-    let i0 = (vec2<i32>(base) + size) % size;
-    let i1 = (i0 + 1) % size;
-    let a = textureLoad(t, vec2(i0.x, i0.y), layer, level);
-    let b = textureLoad(t, vec2(i1.x, i0.y), layer, level);
-    let c = textureLoad(t, vec2(i0.x, i1.y), layer, level);
-    let d = textureLoad(t, vec2(i1.x, i1.y), layer, level);
-    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
-}
-
-// Trilinear sample at mip `lod` (clamped to the chain). The vertex stage filters by hand, and
-// reads each mip level with a level index that is the same for every vertex (the loop
-// counter): with hardware filtering, or a level that differs between the vertices a GPU
-// shades together, llvmpipe returns batch-dependent values for the same vertex, which opens
-// cracks between triangles.
-fn sample_trilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, lod: f32) -> vec4<f32> {
-    let levels = textureNumLevels(t);
-    let l = clamp(lod, 0.0, f32(levels - 1u));
-    let l0 = u32(floor(l));
-    let l1 = min(l0 + 1u, levels - 1u);
-    let w = l - floor(l);
-    var out = vec4<f32>(0.0);
-    for (var m = 0u; m < levels; m += 1u) {
-        if m == l0 {
-            out += (1.0 - w) * load_bilinear(t, uv, layer, m);
-        }
-        if m == l1 {
-            out += w * load_bilinear(t, uv, layer, m);
-        }
-    }
-    return out;
-}
-
 // A clipmap vertex (`[x, cell side, z]`, m) around the followed camera, whose position is the
 // mesh's translation (y: sea level): snapped to its ring's cells, displaced by every cascade at
 // the mip whose texel matches the cell, and bent down by the planet's curvature.
@@ -113,11 +69,12 @@ fn place_vertex(local: vec3<f32>, instance_index: u32) -> SurfaceVertex {
     for (var i = 0u; i < material.cascade_count; i += 1u) {
         let tile = material.tile_lengths[i];
         let lod = max(log2(spacing * material.fft_size / tile) + material.displacement_lod_bias, 0.0);
-        let uv = texture_coordinate(x0, tile);
-        let d = sample_trilinear(displacement_texture, uv, i, lod);
+        let uv = texture_coordinate(x0, tile, material.fft_size);
+        // The lod differs between vertices: every level is read with a uniform index.
+        let d = trilinear_any_lod(displacement_texture, uv, i, lod);
         displacement += d.xyz;
         cross_term += d.w;
-        derivatives += sample_trilinear(derivatives_texture, uv, i, lod);
+        derivatives += trilinear_any_lod(derivatives_texture, uv, i, lod);
     }
 
     var drop = 0.0;
@@ -176,7 +133,7 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
     let top = f32(#{SLOPE_VARIANCE_LEVELS}u - 1u);
     for (var i = 0u; i < material.cascade_count; i += 1u) {
         let tile = material.tile_lengths[i];
-        let uv = texture_coordinate(lagrangian, tile);
+        let uv = texture_coordinate(lagrangian, tile, material.fft_size);
         let d = textureSample(derivatives_texture, surface_sampler, uv, i);
         let cross_term = textureSample(displacement_texture, surface_sampler, uv, i).w;
         hx += d.x;
@@ -196,7 +153,7 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
     }
     // Foam lives on one grid over the first cascade's tile (the summed surface repeats there).
     let foam_size = f32(textureDimensions(foam_texture).x);
-    let foam_uv = lagrangian / material.tile_lengths.x + vec2(0.5 / foam_size);
+    let foam_uv = texture_coordinate(lagrangian, material.tile_lengths.x, foam_size);
     let foam = textureSample(foam_texture, surface_sampler, foam_uv, 0).x;
     var out: SurfaceSample;
     out.normal = surface_normal(vec4(hx, hz, dxx, dzz), dxz);

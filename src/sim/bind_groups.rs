@@ -1,13 +1,17 @@
 //! The simulation's bind groups, built from the binding map: each pass binds the resources its
 //! [`OceanPass::bindings`] lists, at their [`OceanBinding`] indices. Rebuilt only when a buffer
 //! or texture they bind is replaced.
+//!
+//! Takes the extracted sea and images, the buffers and the GPU images, and produces
+//! [`OceanBindGroups`] and, with them, [`OceanGpuOutputs`]: the output textures' views and the
+//! h₀ buffer for other render-world passes (the debug texture).
 
 use bevy::{
     prelude::*,
     render::{
         render_asset::RenderAssets,
         render_resource::{
-            BindGroup, BindGroupEntry, BindingResource, BufferId, Extent3d, PipelineCache,
+            BindGroup, BindGroupEntry, BindingResource, Buffer, BufferId, Extent3d, PipelineCache,
             TextureDescriptor, TextureDimension, TextureId, TextureUsages, TextureView,
             TextureViewDescriptor, TextureViewDimension, UniformBuffer,
         },
@@ -21,10 +25,39 @@ use super::{
     buffers::OceanBuffers,
     extract::ExtractedOcean,
     gpu_types::{GpuMipGroup, MIP_LEVELS_PER_DISPATCH},
+    images::OceanImages,
     pass::OceanPass,
     pipelines::OceanPipelines,
 };
 use crate::settings::OceanFftAlgorithm;
+
+/// The simulation's outputs on the GPU (render world), for render-world passes that read them
+/// after [`super::OceanRenderSystems::Simulate`]: the textures of [`OceanImages`] as views, and
+/// the initial spectrum. Present while the simulation's bind groups exist (its buffers and
+/// textures are those of the extracted sea), absent otherwise; replaced, in
+/// [`super::OceanRenderSystems::Prepare`], when a texture or the h₀ buffer is. Whether this
+/// frame's fields are those of the current sea is [`super::OceanSimulationStatus`]'s
+/// `sea_revision` (nonzero).
+#[derive(Resource, Clone)]
+pub struct OceanGpuOutputs {
+    /// The main world's textures and their sizes (layout: [`OceanImages`]).
+    pub images: OceanImages,
+    /// Every mip and layer of [`OceanImages::displacement`] (a sampled 2D-array view).
+    pub displacement: TextureView,
+    /// Every mip and layer of [`OceanImages::derivatives`].
+    pub derivatives: TextureView,
+    /// Every mip of [`OceanImages::foam`] (one layer).
+    pub foam: TextureView,
+    /// The initial spectrum: `vec4<f32>(h₀(k⃗), conj(h₀(−k⃗)))` of bin (i, j) of cascade c at
+    /// index (c·N + j)·N + i, written by the initial-spectrum pass.
+    pub initial_spectrum: Buffer,
+}
+
+/// Drops the bind groups and the outputs: nothing may bind stale resources.
+fn remove_bind_groups(commands: &mut Commands) {
+    commands.remove_resource::<OceanBindGroups>();
+    commands.remove_resource::<OceanGpuOutputs>();
+}
 
 /// The bind groups of one group of mip levels of one texture.
 pub struct OceanMipGroup {
@@ -71,7 +104,8 @@ struct BindGroupKey {
     radix2: Option<[BufferId; 3]>,
 }
 
-/// Creates the bind groups when a buffer or texture they bind was replaced.
+/// Creates the bind groups, and publishes [`OceanGpuOutputs`], when a buffer or texture they
+/// bind was replaced.
 #[expect(
     clippy::too_many_arguments,
     reason = "a prepare system takes what it binds"
@@ -88,7 +122,7 @@ pub fn prepare_ocean_bind_groups(
     queue: Res<RenderQueue>,
 ) {
     let (Some(ocean), Some(buffers)) = (ocean, buffers) else {
-        commands.remove_resource::<OceanBindGroups>();
+        remove_bind_groups(&mut commands);
         return;
     };
     let images = &ocean.images;
@@ -97,13 +131,13 @@ pub fn prepare_ocean_bind_groups(
         gpu_images.get(&images.derivatives),
         gpu_images.get(&images.foam),
     ) else {
-        commands.remove_resource::<OceanBindGroups>();
+        remove_bind_groups(&mut commands);
         return;
     };
     let (Some(params_buffer), Some(frame_buffer)) =
         (buffers.spectrum_params.buffer(), buffers.frame.buffer())
     else {
-        commands.remove_resource::<OceanBindGroups>();
+        remove_bind_groups(&mut commands);
         return;
     };
     let textures = [displacement, derivatives, foam];
@@ -116,7 +150,7 @@ pub fn prepare_ocean_bind_groups(
     {
         // Buffers or images of another size are still in flight: no stale bind group may
         // survive until the new ones exist.
-        commands.remove_resource::<OceanBindGroups>();
+        remove_bind_groups(&mut commands);
         return;
     }
 
@@ -140,6 +174,13 @@ pub fn prepare_ocean_bind_groups(
         commands.insert_resource(create_bind_groups(
             &device, &queue, &cache, &pipelines, &buffers, textures, key,
         ));
+        commands.insert_resource(OceanGpuOutputs {
+            images: images.clone(),
+            displacement: displacement.texture_view.clone(),
+            derivatives: derivatives.texture_view.clone(),
+            foam: foam.texture_view.clone(),
+            initial_spectrum: buffers.h0.clone(),
+        });
     }
 }
 

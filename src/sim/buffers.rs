@@ -1,6 +1,10 @@
-//! The simulation's buffers and the prepare system that creates and fills them: allocation
-//! happens here, only when the FFT size, the cascade count or the frequency table's length
-//! changes; uploads only when the sea changes.
+//! The simulation's buffers and the prepare system that creates and fills them.
+//!
+//! Takes the extracted sea and produces [`OceanBuffers`]: allocation happens here, only when the
+//! FFT size, the cascade count, the frequency table's length or the foam grid changes; uploads
+//! only when the sea changes. What it changed is published as [`OceanBuffers::revision`]
+//! ([`OceanBuffersRevision`]); the step plan (`plan.rs`) follows it, so the step state has one
+//! writer.
 
 use bevy::{
     prelude::*,
@@ -16,14 +20,23 @@ use bevy::{
 use super::{
     extract::ExtractedOcean,
     gpu_types::{GpuOceanFrame, GpuOceanSpectrumParams, GpuRadixStage},
-    plan::OceanStepState,
 };
 use crate::{
     fft::twiddles,
     sea::{OceanFrequencyInputs, OceanSea},
-    settings::{MAX_CASCADES, OceanFftAlgorithm},
+    settings::OceanFftAlgorithm,
     spectrum::phase::frequency_index_table,
 };
+
+/// What [`prepare_ocean_buffers`] changed so far, as counts that grow by one per change; the
+/// step plan compares them with the ones it last followed (`OceanStepState::follow_buffers`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OceanBuffersRevision {
+    /// Allocations: each a new set of buffers, zeroed (no spectrum, no foam).
+    pub allocation: u64,
+    /// Uploads of new spectrum parameters: the initial spectrum must be computed again.
+    pub spectrum: u64,
+}
 
 /// Buffers of the simulation, sized for one FFT size and cascade count.
 #[derive(Resource)]
@@ -38,9 +51,11 @@ pub struct OceanBuffers {
     pub foam_size: u32,
     /// The sea revision whose inputs the buffers hold (`None`: not filled yet).
     pub sea_revision: Option<u64>,
+    /// What the buffers system changed, up to this frame.
+    pub revision: OceanBuffersRevision,
     /// Spectrum parameters (rewritten when they change).
     pub spectrum_params: UniformBuffer<GpuOceanSpectrumParams>,
-    /// Per-step values (rewritten by every step, `super::plan`).
+    /// Per-step values (written by the step plan, `plan.rs`, on every step).
     pub frame: UniformBuffer<GpuOceanFrame>,
     /// h₀(k⃗) and conj(h₀(−k⃗)), `vec4<f32>` per bin per cascade.
     pub h0: Buffer,
@@ -140,6 +155,7 @@ impl OceanBuffers {
             frequency_table_len,
             foam_size,
             sea_revision: None,
+            revision: OceanBuffersRevision::default(),
             spectrum_params: UniformBuffer::default(),
             frame,
             h0: storage(device, "ocean_h0", texels * 16),
@@ -167,22 +183,14 @@ impl OceanBuffers {
     }
 
     /// Uploads what changed of the spectrum parameters and the frequency table, and creates or
-    /// drops the baseline FFT's buffers; a new spectrum marks the initial spectrum pending.
-    fn fill(
-        &mut self,
-        sea: &OceanSea,
-        state: &mut OceanStepState,
-        device: &RenderDevice,
-        queue: &RenderQueue,
-    ) {
+    /// drops the baseline FFT's buffers; returns whether new spectrum parameters were uploaded.
+    fn fill(&mut self, sea: &OceanSea, device: &RenderDevice, queue: &RenderQueue) -> bool {
         let params = GpuOceanSpectrumParams::from_sea(sea);
-        if self.last_params != Some(params) {
+        let new_spectrum = self.last_params != Some(params);
+        if new_spectrum {
             self.spectrum_params.set(params);
             self.spectrum_params.write_buffer(device, queue);
             self.last_params = Some(params);
-            state.spectrum_pending = true;
-            state.cascade_times = [None; MAX_CASCADES];
-            state.foam_time = None;
         }
 
         let inputs = sea.frequency_inputs();
@@ -216,18 +224,20 @@ impl OceanBuffers {
             self.radix2 = None;
         }
         self.sea_revision = Some(sea.revision);
+        new_spectrum
     }
 }
 
 /// Creates the buffers (when the FFT size, cascade count or table size changes) and uploads
 /// the spectrum parameters and the frequency table when they change: on a sea change only. A
 /// frame without one allocates and uploads nothing here (the step's frame values are written by
-/// `super::plan::prepare_ocean_step`).
+/// the step plan, `prepare_ocean_step`). Every allocation and every new spectrum counts in
+/// [`OceanBuffers::revision`] (counted in the local `revision`, which outlives the buffers).
 pub fn prepare_ocean_buffers(
     mut commands: Commands,
     ocean: Option<Res<ExtractedOcean>>,
     buffers: Option<ResMut<OceanBuffers>>,
-    mut state: ResMut<OceanStepState>,
+    mut revision: Local<OceanBuffersRevision>,
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
 ) {
@@ -244,7 +254,10 @@ pub fn prepare_ocean_buffers(
     let table_len = GpuOceanSpectrumParams::frequency_table_len(sea);
     match buffers {
         Some(mut buffers) if buffers.fits(sea, table_len) => {
-            buffers.fill(sea, &mut state, &device, &queue);
+            if buffers.fill(sea, &device, &queue) {
+                revision.spectrum += 1;
+            }
+            buffers.revision = *revision;
         }
         _ => {
             let mut fresh = OceanBuffers::new(
@@ -255,9 +268,12 @@ pub fn prepare_ocean_buffers(
                 table_len,
                 sea.foam_size,
             );
-            fresh.fill(sea, &mut state, &device, &queue);
-            // New buffers: no foam in them yet.
-            state.foam_written = false;
+            // New buffers: no foam in them yet, and a spectrum to compute.
+            revision.allocation += 1;
+            if fresh.fill(sea, &device, &queue) {
+                revision.spectrum += 1;
+            }
+            fresh.revision = *revision;
             commands.insert_resource(fresh);
         }
     }

@@ -1,8 +1,15 @@
 //! What the render world gets of the main world every frame.
+//!
+//! Takes the main world's [`OceanSea`], [`OceanClock`], [`OceanImages`] and [`OceanDemand`] and
+//! produces [`ExtractedOcean`] in the render world ([`super::OceanRenderSystems::Extract`]).
 
 use bevy::{prelude::*, render::Extract};
 
-use super::{ALL_CASCADES, OceanClock, OceanDemand, OceanImages};
+use super::{
+    clock::OceanClock,
+    images::OceanImages,
+    resources::{ALL_CASCADES, OceanDemand},
+};
 use crate::sea::OceanSea;
 
 /// The render world's copy of what the simulation needs this frame.

@@ -1,7 +1,7 @@
 // Baseline FFT pass: the multi-pass radix-2 FFT with a butterfly table, one dispatch per stage
-// per axis, as the design's own implementation and most GPU FFT oceans do. Selected by
-// `OceanSettings::fft_algorithm = Radix2Baseline`; it exists so the gain of the Stockham kernel
-// (fft.wgsl) is measured, not claimed. Produces the same packed fields in `fields`.
+// per axis, as most GPU FFT oceans do. Selected by `OceanSettings::fft_algorithm =
+// Radix2Baseline`; it exists so the gain of the Stockham kernel (fft.wgsl) is measured, not
+// claimed. Produces the same packed fields in `fields`.
 //
 // - `evolve` (dispatch N/8 × N/8 × fields·updated cascades): the packed spectra into `fields`;
 // - `butterfly` (the same grid, 2 log₂N dispatches): one stage along the axis of `stage`,

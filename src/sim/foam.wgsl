@@ -4,9 +4,9 @@
 // Reads every cascade's displacement derivatives (all mips, after the mips pass) and writes mip
 // 0 of the single-layer foam texture, (foam coverage in [0, 1], J of the summed surface, 0, 0),
 // and the coverage in `foam_state`. At foam texel (i, j), world x = (i, j) · L₀/N_f; each
-// cascade is sampled by hand-made trilinear filtering (exact f32 arithmetic, as the CPU mirror)
-// at uv = x/L_c + ½/N and the level `params.foam_lods[c]` whose texel is a foam texel's, so waves
-// shorter than a foam texel are averaged out; then
+// cascade is sampled by hand-made trilinear filtering (`bevy_ocean::sampling`: exact f32
+// arithmetic, as the CPU mirror) at uv = x/L_c + ½/N and the level `params.foam_lods[c]` whose
+// texel is a foam texel's, so waves shorter than a foam texel are averaged out; then
 // J = (1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)² (written), J₁ the same of the sums over λ (the physical
 // surface's, λ = 1), and foam ← foam · e^{−ζΔt} + gain · max(0, T − J₁) with
 // gain = (G/ζ)(1 − e^{−ζΔt}), clamped to [0, 1]: exact for a constant J over the step, the same
@@ -16,35 +16,7 @@
 #import bevy_ocean::bindings::{
     params, frame, foam_state, foam, sampled_displacement, sampled_derivatives,
 }
-
-// Bilinear sample of level `level` of layer `layer` at `uv` (repeating), textureLoad only.
-fn bilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, level: u32) -> vec4<f32> {
-    let size = max(i32(N >> level), 1);
-    let p = fract(uv) * f32(size) - 0.5;
-    let base = floor(p);
-    let f = p - base;
-    let i0 = (vec2<i32>(base) + size) % size;
-    let i1 = (i0 + 1) % size;
-    let a = textureLoad(t, vec2(i0.x, i0.y), layer, level);
-    let b = textureLoad(t, vec2(i1.x, i0.y), layer, level);
-    let c = textureLoad(t, vec2(i0.x, i1.y), layer, level);
-    let d = textureLoad(t, vec2(i1.x, i1.y), layer, level);
-    let top = a + (b - a) * f.x;
-    let bottom = c + (d - c) * f.x;
-    return top + (bottom - top) * f.y;
-}
-
-fn trilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, lod: f32) -> vec4<f32> {
-    let top = f32(textureNumLevels(t) - 1u);
-    let l = clamp(lod, 0.0, top);
-    let l0 = floor(l);
-    let w = l - l0;
-    let a = bilinear(t, uv, layer, u32(l0));
-    if w == 0.0 {
-        return a;
-    }
-    return a + (bilinear(t, uv, layer, min(u32(l0) + 1u, u32(top))) - a) * w;
-}
+#import bevy_ocean::sampling::{texture_coordinate, trilinear}
 
 // The Jacobian (1 + xx)(1 + zz) − xz² of a surface from its derivative sums.
 fn jacobian_of(xx: f32, zz: f32, xz: f32) -> f32 {
@@ -62,7 +34,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var zz = 0.0;
     var xz = 0.0;
     for (var c = 0u; c < params.cascade_count; c++) {
-        let uv = x / params.cascades[c].tile_length + vec2(0.5 / f32(N));
+        let uv = texture_coordinate(x, params.cascades[c].tile_length, f32(N));
         let lod = params.foam_lods[c];
         let d = trilinear(sampled_derivatives, uv, c, lod);
         xx += d.z;

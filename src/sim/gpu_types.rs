@@ -1,18 +1,19 @@
 //! The simulation's uniforms as the shaders see them (`types.wgsl`, `mips.wgsl`,
-//! `fft_radix2.wgsl`), built from the [`OceanSea`] and the step plan.
+//! `fft_radix2.wgsl`): declarations only, and the spectrum parameters derived from the
+//! [`OceanSea`]. The per-step [`GpuOceanFrame`] is filled by the step plan (`plan.rs`), the only
+//! place that decides what a step does.
 
 use bevy::{prelude::*, render::render_resource::ShaderType};
 
-use super::plan::OceanStepPlan;
 use crate::{
-    foam::{OceanFoamStep, foam_lod},
+    foam::foam_lod,
     sea::OceanSea,
     settings::MAX_CASCADES,
     spectrum::{
         capillary::{CAPILLARY_PHASE_SPEED, CAPILLARY_WAVENUMBER, SHORT_WAVE_ONSET},
         dispersion::TANH_SATURATION,
         jonswap::JONSWAP_BETA,
-        phase::{TICKS_PER_PERIOD, frequency_table_len, time_ticks},
+        phase::{TICKS_PER_PERIOD, frequency_table_len},
         spreading::MIN_BETA,
     },
 };
@@ -176,7 +177,8 @@ fn finite_or_zero(value: f64) -> f32 {
     if value.is_finite() { value as f32 } else { 0.0 }
 }
 
-/// Per-step values (`OceanFrame` in `types.wgsl`).
+/// Per-step values (`OceanFrame` in `types.wgsl`), filled from the step plan
+/// (`OceanStepPlan::frame` in `plan.rs`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct GpuOceanFrame {
     /// ⌊frac(t/T)·2³²⌋.
@@ -197,35 +199,10 @@ pub struct GpuOceanFrame {
     pub write_foam: u32,
     /// The cascades updated this step, ascending.
     pub cascade_list: UVec4,
-    /// e^{−ζΔt} over the foam's step ([`OceanFoamStep`]).
+    /// e^{−ζΔt} over the foam's step ([`crate::foam::OceanFoamStep`]).
     pub foam_retain: f32,
     /// (G/ζ)(1 − e^{−ζΔt}) over the foam's step.
     pub foam_gain: f32,
-}
-
-impl GpuOceanFrame {
-    /// The frame values of a step of `sea` at simulated time `seconds`.
-    pub fn new(sea: &OceanSea, seconds: f64, plan: &OceanStepPlan) -> Self {
-        let settings = &sea.settings;
-        let foam = &settings.foam;
-        let foam_step = OceanFoamStep::new(foam, plan.foam_step);
-        let mut frame = Self {
-            ticks: time_ticks(seconds, sea.loop_period()),
-            choppiness: settings.choppiness,
-            foam_threshold: foam.threshold,
-            foam_enabled: u32::from(foam.enabled),
-            field_count: plan.field_count,
-            update_count: plan.cascades.len().min(MAX_CASCADES) as u32,
-            write_foam: u32::from(plan.write_foam),
-            foam_retain: foam_step.retain as f32,
-            foam_gain: foam_step.gain as f32,
-            ..default()
-        };
-        for (slot, &(cascade, _)) in plan.cascades.iter().take(MAX_CASCADES).enumerate() {
-            frame.cascade_list[slot] = cascade;
-        }
-        frame
-    }
 }
 
 /// One dispatch of the mips pass (`MipGroup` in `mips.wgsl`).
@@ -251,29 +228,6 @@ pub struct GpuRadixStage {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_frame_lists_the_planned_cascades_with_their_foam_steps() {
-        let sea = OceanSea::default();
-        let plan = OceanStepPlan {
-            initial_spectrum: false,
-            cascades: vec![(0, 0.5), (2, -0.25)],
-            field_count: 4,
-            write_foam: true,
-            foam_step: -0.25,
-        };
-        let frame = GpuOceanFrame::new(&sea, 250.0, &plan);
-        assert_eq!(frame.update_count, 2);
-        assert_eq!(frame.cascade_list.truncate(), UVec2::new(0, 2).extend(0));
-        // A quarter of the default 1000 s loop.
-        assert_eq!(frame.ticks, 1 << 30);
-        let foam = &sea.settings.foam;
-        // Time running backward still decays foam.
-        assert!((frame.foam_retain - (-foam.decay * 0.25).exp()).abs() < 1e-6);
-        let gain = foam.growth / foam.decay * (1.0 - (-foam.decay * 0.25).exp());
-        assert!((frame.foam_gain - gain).abs() < 1e-5);
-        assert_eq!(frame.write_foam, 1);
-    }
 
     #[test]
     fn spectrum_params_follow_the_sea() {

@@ -1,12 +1,12 @@
-//! The GPU wave simulation (design §1.2.4–1.2.5; Tessendorf 2004).
+//! The GPU wave simulation (Tessendorf 2004; the model and its corrections: `docs/physics.md`).
 //!
-//! Takes the [`OceanSea`] (the validated settings and everything derived from them) and the
-//! simulated time of [`OceanClock`] and produces, every frame, the textures of [`OceanImages`]:
-//! per cascade (one array layer each) the choppy displacement, the slopes and displacement
-//! derivatives, the Jacobian and the foam coverage, with mips.
+//! Takes the [`OceanSea`](crate::sea::OceanSea) (the validated settings and everything derived
+//! from them) and the simulated time of [`OceanClock`] and produces, every frame, the textures
+//! of [`OceanImages`]: per cascade (one array layer each) the choppy displacement, the slopes
+//! and displacement derivatives, the Jacobian and the foam coverage, with mips.
 //!
-//! Passes ([`OceanPass`]), each recorded by the pass system in the `RenderGraph` schedule
-//! before `camera_driver` (`passes.rs`), one WGSL file each:
+//! Passes ([`OceanPass`], `pass.rs`), each recorded by the pass system in the `RenderGraph`
+//! schedule before `camera_driver` (`node.rs`), one WGSL file each:
 //! 1. `initial_spectrum.wgsl`: h₀(k⃗) of every bin, only when a setting it depends on changes;
 //! 2. `fft.wgsl`, `fft_rows`: the evolved spectrum with exact phases, packed into four complex
 //!    fields and transformed along x, one workgroup per row (evolution fused into the load);
@@ -18,25 +18,35 @@
 //!
 //! Shared WGSL lives in import libraries: `types.wgsl` (structs, constants), `bindings.wgsl`
 //! (every resource at its index of the binding map, `bindings.rs`), `spectrum.wgsl`,
-//! `evolve.wgsl`.
+//! `evolve.wgsl`, and `sampling.wgsl` (`bevy_ocean::sampling`: texture coordinates and filtering
+//! by hand of the output textures, shared with the material's `surface.wgsl`).
 //!
-//! The render world, in order: extraction (`extract.rs`: the sea when its revision changes,
-//! the clock and the demand every frame); pipelines specialised by N (`pipelines.rs`); buffers
-//! created and filled when the sea changes (`buffers.rs`); bind groups rebuilt when a buffer or
-//! texture is replaced (`bind_groups.rs`); the step plan (`plan.rs`: what runs this frame,
-//! unit-tested); the pass system, which only records. The CPU reference of every pass is
-//! [`crate::reference`].
+//! The main world: the clock (`clock.rs`) and the textures (`images.rs`), in
+//! [`crate::OceanSystems::Simulate`]. The render world, in the order of [`OceanRenderSystems`]:
+//! extraction (`extract.rs`: the sea when its revision changes, the clock and the demand every
+//! frame); pipelines specialised by N (`pipelines.rs`); buffers created and filled when the sea
+//! changes (`buffers.rs`); bind groups rebuilt when a buffer or texture is replaced
+//! (`bind_groups.rs`, which also publishes [`OceanGpuOutputs`]); the step plan (`plan.rs`: what
+//! runs this frame, the only writer of the step state, unit-tested); the pass system
+//! (`node.rs`), which only records. Public resources are in `resources.rs`. The CPU reference of
+//! every pass is [`crate::reference`].
+//!
+//! Files import each other one way: `mod.rs` (the plugin) uses every stage; `plan.rs` uses
+//! `buffers.rs`, `bind_groups.rs`, `pipelines.rs`; `node.rs` uses those and `plan.rs`; no stage
+//! uses `mod.rs` or a later stage.
 
 mod bind_groups;
 mod bindings;
 mod buffers;
+mod clock;
 mod extract;
 mod gpu_types;
 mod images;
+mod node;
 mod pass;
-mod passes;
 mod pipelines;
 mod plan;
+mod resources;
 
 use bevy::{
     asset::embedded_asset,
@@ -52,158 +62,45 @@ use bevy::{
     shader::load_shader_library,
 };
 
+pub use bind_groups::OceanGpuOutputs;
+pub use clock::{OceanClock, OceanClockSource, advance_ocean_clock};
 pub use images::{OceanImages, OceanTexturePrecision};
 pub use pass::{OceanPass, STEP_SPAN, STEP_SPAN_PATH};
-pub(crate) use {buffers::OceanBuffers, extract::ExtractedOcean, passes::ocean_simulation};
+pub use resources::{
+    ALL_CASCADES, OceanDemand, OceanFrameStats, OceanPassTiming, OceanSimulationStatus,
+    OceanStepRepeat, OceanUpdatePolicy,
+};
 
 use crate::{
     OceanSystems,
     device::{OceanDeviceCapabilities, OceanDeviceLimits},
     fft::MAX_FFT_SIZE,
-    sea::{OceanSea, derive_ocean_sea},
-    settings::MAX_CASCADES,
+    sea::derive_ocean_sea,
 };
 
-/// Simulated time of the ocean, advanced every frame by `Time::delta × time_scale`.
-///
-/// Set `seconds` to jump to any time: the ocean is exactly periodic in the loop period, so any
-/// time, also days ahead, gives the exact sea.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Reflect)]
-#[reflect(Resource, Default)]
-pub struct OceanClock {
-    /// Simulated time, s.
-    pub seconds: f64,
-    /// Simulated time of the last step, s (negative when time runs backward).
-    pub delta: f64,
-}
-
-/// What advances [`OceanClock`].
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
-#[reflect(Resource, Default)]
-pub enum OceanClockSource {
-    /// Bevy's `Time` times `time_scale`, every frame (the default). Bevy's virtual clock caps
-    /// one step at its `max_delta` (250 ms by default).
-    #[default]
-    Time,
-    /// The app sets `OceanClock::seconds` and `delta` itself (tools that step time by hand,
-    /// such as the bake: any step, exactly).
-    Manual,
-}
-
-/// When the GPU simulation runs.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
-#[reflect(Resource, Default)]
-pub enum OceanUpdatePolicy {
-    /// While some `OceanSurface` is visible to an active camera, or when the app has no
-    /// `OceanSurface` at all (it reads [`OceanImages`] itself, as the bake example does). The
-    /// default: an ocean nobody sees costs no GPU time, and when it is seen again it shows the
-    /// exact sea of that time (the waves are a function of time; foam advances by the whole
-    /// time elapsed).
-    #[default]
-    WhenVisible,
-    /// Every frame, seen or not.
-    Always,
-}
-
-/// What the simulation must compute this frame: decided in `PostUpdate` after Bevy's
-/// visibility checks by the surface's camera footprint ([`crate::surface::demand`]) from
-/// [`OceanUpdatePolicy`]; the default, for apps without surfaces, is everything.
-#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
-#[reflect(Resource)]
-pub struct OceanDemand {
-    /// Run the GPU passes this frame.
-    pub simulate: bool,
-    /// Bit c set: some camera resolves waves of cascade c (see
-    /// [`crate::settings::OceanSettings::skip_unresolved_cascades`]); only bits of existing
-    /// cascades are set, the first cascade's always.
-    pub cascades: u32,
-}
-
-impl Default for OceanDemand {
-    fn default() -> Self {
-        Self {
-            simulate: true,
-            cascades: ALL_CASCADES,
-        }
-    }
-}
-
-/// [`OceanDemand::cascades`] with every cascade needed.
-pub const ALL_CASCADES: u32 = (1 << MAX_CASCADES) - 1;
-
-/// What the simulation's pass system recorded in the last frame (render world), for tests and
-/// GUIs.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct OceanFrameStats {
-    /// Compute passes recorded.
-    pub passes: u32,
-    /// Dispatches recorded.
-    pub dispatches: u32,
-    /// The initial-spectrum pass ran.
-    pub initial_spectrum: bool,
-    /// Cascades updated.
-    pub cascades: u32,
-    /// Packed complex fields transformed per updated cascade (1 to 4).
-    pub fields: u32,
-    /// Output textures written (with their mips): displacement, derivatives, and foam while
-    /// foam is on (the foam pass ran).
-    pub textures: u32,
-}
-
-/// Where the simulation stands (render world), for tools and tests: which sea its textures
-/// show, and when each cascade was last updated.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
-pub struct OceanSimulationStatus {
-    /// [`OceanSea::revision`] of the sea whose spectrum the GPU holds and steps (0: none yet).
-    pub sea_revision: u64,
-    /// FFT size N of that sea.
-    pub fft_size: u32,
-    /// Its cascade count.
-    pub cascades: u32,
-    /// Per cascade, the simulated time of its last update, s (`None`: not since the spectrum
-    /// changed).
-    pub cascade_times: [Option<f64>; MAX_CASCADES],
-}
-
-impl OceanSimulationStatus {
-    /// Whether the GPU simulates `sea` (its spectrum computed, its fields written from this
-    /// frame on).
-    pub fn simulates(&self, sea: &OceanSea) -> bool {
-        self.sea_revision == sea.revision && sea.revision != 0
-    }
-}
-
-/// How finely the simulation's GPU time is measured, with Bevy's `RenderDiagnosticsPlugin`. A
-/// render-world resource: insert it into the render app (`app.sub_app_mut(RenderApp)`).
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum OceanPassTiming {
-    /// A span per pass (`render/ocean/<pass>`), and the whole step (`render/ocean`). A pass span
-    /// also opens a pipeline-statistics query where the GPU has them, and writes two
-    /// timestamps: GPU time of its own between passes. The panel (`OceanEguiPlugin`, which
-    /// shows every pass) turns it on.
-    PerPass,
-    /// Only the whole step, `render/ocean`: timestamps on the command encoder around the
-    /// passes, nothing inside them. The default: what the quality controller's budget needs.
-    #[default]
-    Step,
-}
-
-/// How many times the simulation step is recorded per frame: 1 (the default) for a game. A
-/// render-world resource for benchmarks: K identical steps back to back inside the step's span
-/// keep the GPU busy between two timestamps, so the span / K is the time of one step measured
-/// without per-pass queries or a load to hold the clocks. Values are clamped to [1, 1000].
-/// [`OceanFrameStats`] then counts the passes and dispatches of all K.
-#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
-pub struct OceanStepRepeat(pub u32);
-
-impl Default for OceanStepRepeat {
-    fn default() -> Self {
-        Self(1)
-    }
+/// System sets of the simulation in the render world, in this order (the main world's are
+/// [`crate::OceanSystems`]). Order a render-world system against them, e.g. a pass that reads
+/// [`OceanGpuOutputs`] `.after(OceanRenderSystems::Simulate)` in the `RenderGraph` schedule.
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub enum OceanRenderSystems {
+    /// `ExtractSchedule`: copies the sea, the clock, the textures' handles and the demand into
+    /// the render world.
+    Extract,
+    /// `Render` schedule: specialises the pipelines (in [`RenderSystems::Queue`]), creates and
+    /// fills the buffers ([`RenderSystems::PrepareResources`]), builds the bind groups and
+    /// publishes [`OceanGpuOutputs`] ([`RenderSystems::PrepareBindGroups`]).
+    Prepare,
+    /// `Render` schedule, after [`Self::Prepare`] in [`RenderSystems::PrepareBindGroups`]: plans
+    /// the step (what runs this frame), writes the frame uniform and publishes
+    /// [`OceanSimulationStatus`].
+    Plan,
+    /// `RenderGraph` schedule, in [`RenderGraphSystems::Render`] before `camera_driver`: records
+    /// the compute passes that write the textures of [`OceanImages`].
+    Simulate,
 }
 
 /// Runs the wave simulation on the GPU. Added by [`crate::OceanPlugin`] (after
-/// [`crate::sea::OceanSeaPlugin`], whose [`OceanSea`] it simulates).
+/// [`crate::sea::OceanSeaPlugin`], whose [`OceanSea`](crate::sea::OceanSea) it simulates).
 pub struct OceanSimulationPlugin;
 
 impl Plugin for OceanSimulationPlugin {
@@ -212,6 +109,7 @@ impl Plugin for OceanSimulationPlugin {
         load_shader_library!(app, "bindings.wgsl");
         load_shader_library!(app, "spectrum.wgsl");
         load_shader_library!(app, "evolve.wgsl");
+        load_shader_library!(app, "sampling.wgsl");
         embedded_asset!(app, "initial_spectrum.wgsl");
         embedded_asset!(app, "fft.wgsl");
         embedded_asset!(app, "fft_radix2.wgsl");
@@ -241,7 +139,10 @@ impl Plugin for OceanSimulationPlugin {
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
-        render_app.add_systems(ExtractSchedule, extract::extract_ocean);
+        render_app.add_systems(
+            ExtractSchedule,
+            extract::extract_ocean.in_set(OceanRenderSystems::Extract),
+        );
     }
 
     fn finish(&self, app: &mut App) {
@@ -310,25 +211,37 @@ impl OceanSimulationPlugin {
             .init_resource::<plan::OceanStepPlan>()
             .init_gpu_resource::<pipelines::OceanPipelines>()
             .init_resource::<SpecializedComputePipelines<pipelines::OceanPipelines>>()
+            .configure_sets(
+                Render,
+                (
+                    OceanRenderSystems::Prepare,
+                    OceanRenderSystems::Plan.in_set(RenderSystems::PrepareBindGroups),
+                )
+                    .chain(),
+            )
+            .configure_sets(
+                RenderGraph,
+                OceanRenderSystems::Simulate
+                    // Inside the Render set, so diagnostic spans land in the frame's recording.
+                    .in_set(RenderGraphSystems::Render)
+                    .before(camera_driver),
+            )
             .add_systems(
                 Render,
                 (
-                    pipelines::queue_ocean_pipelines.in_set(RenderSystems::Queue),
-                    buffers::prepare_ocean_buffers.in_set(RenderSystems::PrepareResources),
                     (
-                        bind_groups::prepare_ocean_bind_groups,
-                        plan::prepare_ocean_step,
+                        pipelines::queue_ocean_pipelines.in_set(RenderSystems::Queue),
+                        buffers::prepare_ocean_buffers.in_set(RenderSystems::PrepareResources),
+                        bind_groups::prepare_ocean_bind_groups
+                            .in_set(RenderSystems::PrepareBindGroups),
                     )
-                        .chain()
-                        .in_set(RenderSystems::PrepareBindGroups),
+                        .in_set(OceanRenderSystems::Prepare),
+                    plan::prepare_ocean_step.in_set(OceanRenderSystems::Plan),
                 ),
             )
             .add_systems(
                 RenderGraph,
-                passes::ocean_simulation
-                    // Inside the Render set, so diagnostic spans land in the frame's recording.
-                    .in_set(RenderGraphSystems::Render)
-                    .before(camera_driver),
+                node::ocean_simulation.in_set(OceanRenderSystems::Simulate),
             );
         Some(limits)
     }
@@ -358,20 +271,4 @@ fn device_capabilities(
         buffer_bytes: limits.max_buffer_size,
         software: adapter.get_info().device_type == wgpu::DeviceType::Cpu,
     }
-}
-
-/// Advances the simulated time by the frame's delta times the time scale (unless the clock is
-/// [`OceanClockSource::Manual`]).
-pub fn advance_ocean_clock(
-    time: Res<Time>,
-    sea: Res<OceanSea>,
-    source: Option<Res<OceanClockSource>>,
-    mut clock: ResMut<OceanClock>,
-) {
-    if source.is_some_and(|s| *s == OceanClockSource::Manual) {
-        return;
-    }
-    let delta = time.delta_secs_f64() * f64::from(sea.settings.time_scale);
-    clock.delta = delta;
-    clock.seconds += delta;
 }

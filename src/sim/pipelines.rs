@@ -16,7 +16,7 @@ use bevy::{
 };
 
 use super::{
-    OceanTexturePrecision, bindings::OceanBinding, extract::ExtractedOcean, gpu_types,
+    bindings::OceanBinding, extract::ExtractedOcean, gpu_types, images::OceanTexturePrecision,
     pass::OceanPass,
 };
 use crate::{
@@ -257,12 +257,141 @@ mod tests {
     use crate::fft::FFT_SIZES;
 
     /// The import libraries of the simulation, in dependency order.
-    const LIBRARIES: [(&str, &str); 4] = [
+    const LIBRARIES: [(&str, &str); 5] = [
         ("types.wgsl", include_str!("types.wgsl")),
         ("bindings.wgsl", include_str!("bindings.wgsl")),
         ("spectrum.wgsl", include_str!("spectrum.wgsl")),
         ("evolve.wgsl", include_str!("evolve.wgsl")),
+        ("sampling.wgsl", include_str!("sampling.wgsl")),
     ];
+
+    /// The functions of `sampling.wgsl`.
+    const SAMPLING_FUNCTIONS: [&str; 4] = [
+        "texture_coordinate",
+        "bilinear",
+        "trilinear",
+        "trilinear_any_lod",
+    ];
+
+    /// Every function of the sampling library composes and validates, also those no pass of the
+    /// simulation uses (the surface's vertex stage does), without shader defs.
+    #[test]
+    fn the_sampling_library_composes_and_validates() {
+        let mut composer = Composer::default();
+        composer
+            .add_composable_module(ComposableModuleDescriptor {
+                source: include_str!("sampling.wgsl"),
+                file_path: "sampling.wgsl",
+                ..default()
+            })
+            .expect("sampling.wgsl composes");
+        let probe = format!(
+            "#import bevy_ocean::sampling::{{{}}}
+            @group(0) @binding(0) var t: texture_2d_array<f32>;
+            @group(0) @binding(1) var<storage, read_write> result: vec4<f32>;
+            @compute @workgroup_size(1)
+            fn main() {{
+                let uv = texture_coordinate(vec2(3.0, 4.0), 250.0, 256.0);
+                result = bilinear(t, uv, 0u, 1u) + trilinear(t, uv, 0u, 1.5)
+                    + trilinear_any_lod(t, uv, 0u, 2.5);
+            }}",
+            SAMPLING_FUNCTIONS.join(", ")
+        );
+        let module = composer
+            .make_naga_module(NagaModuleDescriptor {
+                source: &probe,
+                file_path: "sampling_probe.wgsl",
+                ..default()
+            })
+            .unwrap_or_else(|e| panic!("the sampling probe: {e:?}"));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("the sampling probe: {e:?}"));
+    }
+
+    /// The material's `surface.wgsl`, the other user of the sampling library, composes with it
+    /// and validates in a vertex and a fragment stage (Bevy's mesh functions stubbed).
+    #[test]
+    fn the_surface_composes_with_the_sampling_library() {
+        let shader_defs = def_values(
+            crate::material::surface_shader_defs()
+                .into_iter()
+                .chain([ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 3)]),
+        );
+        let mesh_functions = "#define_import_path bevy_pbr::mesh_functions
+            fn get_world_from_local(instance_index: u32) -> mat4x4<f32> {
+                return mat4x4<f32>(vec4(1.0, 0.0, 0.0, 0.0), vec4(0.0, 1.0, 0.0, 0.0),
+                    vec4(0.0, 0.0, 1.0, 0.0), vec4(f32(instance_index), 0.0, 0.0, 1.0));
+            }";
+        let mut composer = Composer::default();
+        for (file, text) in [
+            ("mesh_functions.wgsl", mesh_functions),
+            ("sampling.wgsl", include_str!("sampling.wgsl")),
+            ("surface.wgsl", include_str!("../material/surface.wgsl")),
+        ] {
+            composer
+                .add_composable_module(ComposableModuleDescriptor {
+                    source: text,
+                    file_path: file,
+                    shader_defs: shader_defs.clone(),
+                    ..default()
+                })
+                .unwrap_or_else(|e| panic!("{file}: {e:?}"));
+        }
+        let probe = "#import bevy_ocean::surface::{place_vertex, sample_surface}
+            @vertex
+            fn vertex(@builtin(instance_index) i: u32, @location(0) p: vec3<f32>)
+                -> @builtin(position) vec4<f32> {
+                return vec4(place_vertex(p, i).world_position, 1.0);
+            }
+            @fragment
+            fn fragment(@builtin(position) at: vec4<f32>) -> @location(0) vec4<f32> {
+                let s = sample_surface(at.xy);
+                return vec4(s.normal, s.foam);
+            }";
+        let module = composer
+            .make_naga_module(NagaModuleDescriptor {
+                source: probe,
+                file_path: "surface_probe.wgsl",
+                shader_defs,
+                ..default()
+            })
+            .unwrap_or_else(|e| panic!("the surface probe: {e:?}"));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("the surface probe: {e:?}"));
+    }
+
+    /// The shaders that sample the output textures import the library and define none of its
+    /// functions again.
+    #[test]
+    fn sampling_is_written_once() {
+        for (file, text) in [
+            ("sim/foam.wgsl", include_str!("foam.wgsl")),
+            (
+                "material/surface.wgsl",
+                include_str!("../material/surface.wgsl"),
+            ),
+        ] {
+            assert!(
+                text.contains("#import bevy_ocean::sampling"),
+                "{file} does not import bevy_ocean::sampling"
+            );
+            for function in SAMPLING_FUNCTIONS {
+                let definition = format!("fn {function}(");
+                assert!(
+                    !text.contains(&definition),
+                    "{file} defines {function} again"
+                );
+            }
+        }
+    }
 
     fn source(file: &str) -> &'static str {
         match file {
@@ -276,12 +405,9 @@ mod tests {
         }
     }
 
-    fn defs(
-        fft: &OceanFftKernel,
-        precision: OceanTexturePrecision,
-    ) -> HashMap<String, ShaderDefValue> {
-        simulation_shader_defs(fft, precision)
-            .into_iter()
+    /// Bevy's shader defs as naga_oil's.
+    fn def_values(defs: impl IntoIterator<Item = ShaderDefVal>) -> HashMap<String, ShaderDefValue> {
+        defs.into_iter()
             .map(|def| match def {
                 ShaderDefVal::Bool(name, value) => (name, ShaderDefValue::Bool(value)),
                 ShaderDefVal::Int(name, value) => (name, ShaderDefValue::Int(value)),
@@ -290,9 +416,17 @@ mod tests {
             .collect()
     }
 
+    fn defs(
+        fft: &OceanFftKernel,
+        precision: OceanTexturePrecision,
+    ) -> HashMap<String, ShaderDefValue> {
+        def_values(simulation_shader_defs(fft, precision))
+    }
+
     /// Every pass's WGSL composes with its libraries and validates with naga, for every FFT
-    /// size, field count and workgroup-memory layout and both precisions, and declares its bindings at the binding map's indices: a
-    /// shader error fails here in seconds, without a GPU.
+    /// size, field count and workgroup-memory layout and both precisions, and declares its
+    /// bindings at the binding map's indices: a shader error fails here in seconds, without a
+    /// GPU.
     #[test]
     fn every_pass_composes_and_validates_with_naga() {
         let layouts = FFT_SIZES.into_iter().flat_map(|n| {

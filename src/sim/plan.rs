@@ -1,19 +1,28 @@
 //! The step plan: what the simulation runs this frame, decided in one place.
 //!
 //! Takes the extracted sea and clock, the demand (is the ocean seen, which cascades are
-//! resolved) and whether the GPU resources are ready, and produces an [`OceanStepPlan`]: whether
-//! the initial spectrum runs, which cascades are updated with what time step (for foam), how many
-//! packed fields are transformed, and whether the foam texture is written. [`plan_step`] is plain
-//! Rust, unit-tested below; [`prepare_ocean_step`] runs it once per frame in the render world and
-//! writes the frame uniform, so the pass system only records what the plan says.
+//! resolved), what the buffers system changed ([`OceanBuffersRevision`]) and whether the GPU
+//! resources are ready, and produces an [`OceanStepPlan`]: whether the initial spectrum runs,
+//! which cascades are updated with what time step (for foam), how many packed fields are
+//! transformed, and whether the foam texture is written; from it the frame uniform
+//! ([`OceanStepPlan::frame`]) and [`OceanSimulationStatus`]. [`OceanStepState`] is written here
+//! only. [`plan_step`] is plain Rust, unit-tested below; [`prepare_ocean_step`] runs it once per
+//! frame in the render world ([`super::OceanRenderSystems::Plan`]), so the pass system only
+//! records what the plan says.
 
 use bevy::prelude::*;
 
 use super::{
-    OceanSimulationStatus, bind_groups::OceanBindGroups, buffers::OceanBuffers,
-    extract::ExtractedOcean, gpu_types::GpuOceanFrame, pipelines::OceanPipelineIds,
+    bind_groups::OceanBindGroups,
+    buffers::{OceanBuffers, OceanBuffersRevision},
+    extract::ExtractedOcean,
+    gpu_types::GpuOceanFrame,
+    pipelines::OceanPipelineIds,
+    resources::OceanSimulationStatus,
 };
-use crate::{sea::OceanSea, settings::MAX_CASCADES};
+use crate::{
+    foam::OceanFoamStep, sea::OceanSea, settings::MAX_CASCADES, spectrum::phase::time_ticks,
+};
 use bevy::render::{
     render_resource::PipelineCache,
     renderer::{RenderDevice, RenderQueue},
@@ -38,6 +47,25 @@ pub struct OceanStepState {
     /// The simulated time of the foam's last update, s (`None`: not since the spectrum
     /// changed): its next step spans the time since.
     pub foam_time: Option<f64>,
+    /// The buffers' revision this state last followed ([`Self::follow_buffers`]).
+    pub buffers: OceanBuffersRevision,
+}
+
+impl OceanStepState {
+    /// Follows what the buffers system changed since the last frame: new spectrum parameters
+    /// make the initial spectrum pending and forget every cascade's and the foam's last update
+    /// (the fields start again from the new spectrum); new buffers hold no foam.
+    pub fn follow_buffers(&mut self, revision: OceanBuffersRevision) {
+        if revision.spectrum != self.buffers.spectrum {
+            self.spectrum_pending = true;
+            self.cascade_times = [None; MAX_CASCADES];
+            self.foam_time = None;
+        }
+        if revision.allocation != self.buffers.allocation {
+            self.foam_written = false;
+        }
+        self.buffers = revision;
+    }
 }
 
 /// What runs this frame.
@@ -60,6 +88,30 @@ impl OceanStepPlan {
     /// Nothing runs.
     pub fn is_empty(&self) -> bool {
         !self.initial_spectrum && self.cascades.is_empty()
+    }
+
+    /// The frame uniform of this step of `sea` at simulated time `seconds`: the time in phase
+    /// ticks, the updated cascades, and the foam's decay and growth over its step.
+    pub fn frame(&self, sea: &OceanSea, seconds: f64) -> GpuOceanFrame {
+        let settings = &sea.settings;
+        let foam = &settings.foam;
+        let foam_step = OceanFoamStep::new(foam, self.foam_step);
+        let mut frame = GpuOceanFrame {
+            ticks: time_ticks(seconds, sea.loop_period()),
+            choppiness: settings.choppiness,
+            foam_threshold: foam.threshold,
+            foam_enabled: u32::from(foam.enabled),
+            field_count: self.field_count,
+            update_count: self.cascades.len().min(MAX_CASCADES) as u32,
+            write_foam: u32::from(self.write_foam),
+            foam_retain: foam_step.retain as f32,
+            foam_gain: foam_step.gain as f32,
+            ..default()
+        };
+        for (slot, &(cascade, _)) in self.cascades.iter().take(MAX_CASCADES).enumerate() {
+            frame.cascade_list[slot] = cascade;
+        }
+        frame
     }
 }
 
@@ -145,7 +197,8 @@ pub fn plan_step(state: &mut OceanStepState, input: OceanStepInput, plan: &mut O
     plan.field_count = input.sea.packed_field_count;
 }
 
-/// Plans this frame's step ([`plan_step`]), writes the frame uniform, and publishes
+/// Follows the buffers' changes ([`OceanStepState::follow_buffers`]), plans this frame's step
+/// ([`plan_step`]), writes the frame uniform ([`OceanStepPlan::frame`]), and publishes
 /// [`OceanSimulationStatus`].
 #[expect(
     clippy::too_many_arguments,
@@ -169,6 +222,7 @@ pub fn prepare_ocean_step(
         }
         return;
     };
+    state.follow_buffers(buffers.revision);
     let sea = &ocean.sea;
     let algorithm = sea.settings.fft_algorithm;
     let ready = buffers.sea_revision == Some(sea.revision)
@@ -187,8 +241,7 @@ pub fn prepare_ocean_step(
         &mut plan,
     );
     if !plan.cascades.is_empty() {
-        let frame = GpuOceanFrame::new(sea, ocean.clock.seconds, &plan);
-        buffers.frame.set(frame);
+        buffers.frame.set(plan.frame(sea, ocean.clock.seconds));
         buffers.frame.write_buffer(&device, &queue);
     }
     // This frame's passes leave the fields of this sea once its spectrum is not pending.
@@ -232,6 +285,63 @@ mod tests {
             spectrum_pending: true,
             ..default()
         }
+    }
+
+    #[test]
+    fn the_frame_lists_the_planned_cascades_with_their_foam_steps() {
+        let sea = OceanSea::default();
+        let plan = OceanStepPlan {
+            initial_spectrum: false,
+            cascades: vec![(0, 0.5), (2, -0.25)],
+            field_count: 4,
+            write_foam: true,
+            foam_step: -0.25,
+        };
+        let frame = plan.frame(&sea, 250.0);
+        assert_eq!(frame.update_count, 2);
+        assert_eq!(frame.cascade_list.truncate(), UVec2::new(0, 2).extend(0));
+        // A quarter of the default 1000 s loop.
+        assert_eq!(frame.ticks, 1 << 30);
+        let foam = &sea.settings.foam;
+        // Time running backward still decays foam.
+        assert!((frame.foam_retain - (-foam.decay * 0.25).exp()).abs() < 1e-6);
+        let gain = foam.growth / foam.decay * (1.0 - (-foam.decay * 0.25).exp());
+        assert!((frame.foam_gain - gain).abs() < 1e-5);
+        assert_eq!(frame.write_foam, 1);
+    }
+
+    /// New buffers and new spectra reach the state once each, as the buffers system counts them.
+    #[test]
+    fn the_state_follows_the_buffers() {
+        let sea = OceanSea::default();
+        let mut state = OceanStepState::default();
+        // The first buffers: allocated, spectrum uploaded.
+        let first = OceanBuffersRevision {
+            allocation: 1,
+            spectrum: 1,
+        };
+        state.follow_buffers(first);
+        assert!(state.spectrum_pending && !state.foam_written);
+        fresh_plan(&mut state, input(&sea, 0.0));
+        assert!(!state.spectrum_pending && state.foam_written);
+        assert!(state.cascade_times.iter().take(3).all(Option::is_some));
+        // The same revision again: nothing changes.
+        let before = state.clone();
+        state.follow_buffers(first);
+        assert_eq!(state, before);
+        // A new spectrum in the same buffers: pending, times forgotten, the foam kept.
+        state.follow_buffers(OceanBuffersRevision {
+            spectrum: 2,
+            ..first
+        });
+        assert!(state.spectrum_pending && state.foam_written);
+        assert!(state.cascade_times.iter().all(Option::is_none) && state.foam_time.is_none());
+        // New buffers: no foam in them.
+        state.follow_buffers(OceanBuffersRevision {
+            allocation: 2,
+            spectrum: 3,
+        });
+        assert!(state.spectrum_pending && !state.foam_written);
     }
 
     #[test]

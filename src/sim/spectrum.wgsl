@@ -1,6 +1,6 @@
 // The wave spectrum in f32: a line-by-line port of src/spectrum (f64, the reference the GPU tests
-// compare with). Import-only library. See the Rust docs for the formulas and the corrections to
-// the design document.
+// compare with). Import-only library. See the Rust docs for the formulas and their papers, and
+// `docs/physics.md` for the model as a whole.
 
 #define_import_path bevy_ocean::spectrum
 

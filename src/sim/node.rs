@@ -1,4 +1,10 @@
-//! The simulation's pass system: records what the step plan says, allocates nothing.
+//! The simulation's pass system, in the `RenderGraph` schedule before `camera_driver`
+//! ([`super::OceanRenderSystems::Simulate`]): records what the step plan says, allocates
+//! nothing.
+//!
+//! Takes the step plan, the pipelines, buffers and bind groups, and [`OceanPassTiming`] and
+//! [`OceanStepRepeat`]; produces the frame's compute passes on the render context's command
+//! encoder, with their diagnostic spans, and [`OceanFrameStats`].
 
 use bevy::{
     prelude::*,
@@ -14,13 +20,13 @@ use bevy::{
 use crate::fft::lines_per_workgroup;
 
 use super::{
-    OceanFrameStats, OceanPassTiming, OceanStepRepeat,
     bind_groups::OceanBindGroups,
     buffers::OceanBuffers,
     gpu_types::TEXEL_WORKGROUP_SIZE,
     pass::{OceanPass, STEP_SPAN},
     pipelines::OceanPipelineIds,
     plan::OceanStepPlan,
+    resources::{OceanFrameStats, OceanPassTiming, OceanStepRepeat},
 };
 
 /// A compute pass that counts its dispatches (for [`OceanFrameStats`]).
@@ -59,9 +65,10 @@ struct StepPipelines<'a> {
 }
 
 /// Initial spectrum (when planned), the FFT (the baseline's with an assembly pass), mips and
-/// foam: one compute pass each, in this order (wgpu synchronises their storage dependencies). With Bevy's render diagnostics the
-/// whole step is the span `ocean` (timestamps on the encoder) and, with
-/// [`OceanPassTiming::PerPass`], every pass a span inside it, `ocean/<pass>`.
+/// foam: one compute pass each, in this order (wgpu synchronises their storage dependencies).
+/// With Bevy's render diagnostics the whole step is the span `ocean` (timestamps on the
+/// encoder) and, with [`OceanPassTiming::PerPass`], every pass a span inside it,
+/// `ocean/<pass>`.
 #[expect(
     clippy::too_many_arguments,
     reason = "a pass system takes what it records"
@@ -78,7 +85,7 @@ pub fn ocean_simulation(
     mut stats: ResMut<OceanFrameStats>,
 ) {
     *stats = OceanFrameStats::default();
-    // The plan runs only on ready pipelines, buffers and bind groups (`super::plan`).
+    // The plan runs only on ready pipelines, buffers and bind groups (`plan.rs`).
     if plan.is_empty() {
         return;
     }
@@ -157,8 +164,9 @@ pub fn ocean_simulation(
                 pass.dispatch_workgroups(texel_groups, texel_groups, buffers.cascades);
             });
         }
-        // Benchmarks record K identical steps (`OceanStepRepeat`); a game records one.
-        let repeat = repeat.map_or(1, |r| r.0.clamp(1, 1000));
+        // Benchmarks record K identical steps (`OceanStepRepeat`, clamped into
+        // `ranges::STEP_REPEAT`); a game records one.
+        let repeat = repeat.as_deref().copied().unwrap_or_default().steps();
         for _ in 0..if updated > 0 { repeat } else { 0 } {
             record_step(
                 &mut stage,
