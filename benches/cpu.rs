@@ -1,5 +1,9 @@
 //! CPU benchmarks (criterion): the f64 spectrum, the CPU reference simulation, the CPU mirror of
-//! the GPU's Stockham FFT against rustfft, and CPU wave queries. `cargo bench --bench cpu`.
+//! the GPU's Stockham FFT against rustfft, and CPU wave queries, alone and in a game's frame at
+//! each quality level. `cargo bench --bench cpu [-- FILTER]` takes criterion's command line and
+//! produces criterion's timings (printed, and saved under `criterion/` in the target
+//! directory), with the frame queries' update and background-thread times printed after each
+//! level.
 
 use std::{
     hint::black_box,
@@ -20,6 +24,7 @@ use bevy_ocean::{
 use criterion::{Criterion, criterion_group, criterion_main};
 use rustfft::{FftPlanner, num_complex::Complex64};
 
+/// The initial spectrum h₀ of the default sea's first cascade, N = 64 and 256.
 fn spectrum(c: &mut Criterion) {
     let sea = OceanSea::default();
     let (params, band) = (sea.spectrum, sea.bands[0]);
@@ -30,6 +35,7 @@ fn spectrum(c: &mut Criterion) {
     }
 }
 
+/// The CPU reference's eight fields of one cascade at one time, N = 64 and 256.
 fn reference(c: &mut Criterion) {
     let sea = OceanSea::default();
     let (params, band) = (sea.spectrum, sea.bands[0]);
@@ -41,6 +47,7 @@ fn reference(c: &mut Criterion) {
     }
 }
 
+/// One inverse FFT of a 256-point line: the CPU mirror of the GPU's Stockham FFT, and rustfft.
 fn fft_line(c: &mut Criterion) {
     let n = 256;
     let line: Vec<Complex64> = (0..n)
@@ -64,6 +71,8 @@ fn fft_line(c: &mut Criterion) {
     });
 }
 
+/// `OceanWaveQuery` on the default sea: evaluating its fields at a new time, and sampling 300
+/// points with the fields cached.
 fn queries(c: &mut Criterion) {
     let mut query = OceanWaveQuery::new(&OceanSea::default());
     let points: Vec<DVec2> = (0..300)

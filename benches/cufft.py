@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""cuFFT anchor for the GPU bench (issue #15): how long NVIDIA's cuFFT takes for the inverse 2D
-FFTs one simulation step of a bench configuration does.
+"""cuFFT anchor for the GPU bench: how long NVIDIA's cuFFT takes for the inverse 2D FFTs one
+simulation step of a bench configuration does.
 
 For each configuration (N, cascades C, packed complex fields F) it times
 `cupy.fft.ifft2` of a complex64 array shaped (C*F, N, N) over its last two axes (one batched

@@ -1,11 +1,17 @@
-//! The bench's command line.
+//! The bench's command line: takes the arguments after `cargo bench --bench gpu --` and
+//! produces the [`Options`] of a run, or a message naming the argument that is wrong.
 
 use std::path::PathBuf;
 
+/// What a run does.
 #[derive(Clone, Debug)]
 pub(crate) struct Options {
+    /// `--quick`: the small sweep, fewer steps and frames.
     pub(crate) quick: bool,
+    /// `--out DIR`: where the files go (default `$CARGO_TARGET_DIR/gpu-bench`, else
+    /// `target/gpu-bench`).
     pub(crate) out: PathBuf,
+    /// `--steps N`: method 1's timed steps (`None`: 500, 30 with `--quick`).
     pub(crate) steps: Option<u32>,
     /// Run only configurations whose name contains one of these.
     pub(crate) only: Vec<String>,
@@ -20,13 +26,16 @@ pub(crate) struct Options {
     pub(crate) report: Option<PathBuf>,
 }
 
+/// The arguments, for the message about an unknown one.
 pub(crate) const USAGE: &str = "expected --quick, --out DIR, --steps N, --only NAMES, \
 --repeat K (0: no method 2), --repeat-ms MS, --cufft CUFFT.csv, --report BENCH.csv";
 
+/// The options of the process's command line.
 pub(crate) fn parse_args() -> Result<Options, String> {
     parse(std::env::args().skip(1))
 }
 
+/// The options of `args` (without the program's name).
 pub(crate) fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
     let target =
         std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| "target".into(), PathBuf::from);

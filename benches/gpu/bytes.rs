@@ -1,5 +1,6 @@
-//! The byte model: bytes each pass moves per step, and the step's analytic minimum (see the
-//! bench's module docs).
+//! The byte model: takes a configuration, its frame statistics and the bytes per output texel,
+//! and produces the bytes each pass moves per step and the step's analytic minimum (the model
+//! is in the bench's module docs, `main.rs`).
 
 use bevy_ocean::{prelude::OceanSea, settings::OceanFftAlgorithm, sim::OceanFrameStats};
 

@@ -1,6 +1,7 @@
-//! The errors of a configuration: against the f64 reference (numerical), against the full
-//! field set (what a reduced set loses), H_s and mean-square slope against the continuous
-//! spectrum, and the dispersion measured from three times (Prony).
+//! The errors of a configuration: takes the fields read back from the GPU (and, for the
+//! dispersion, the running app) and produces the error against the f64 reference (numerical),
+//! against the full field set (what a reduced set loses), H_s and mean-square slope against the
+//! continuous spectrum, and the dispersion measured from three times (Prony).
 
 use bevy::prelude::*;
 use bevy_ocean::{
@@ -22,18 +23,28 @@ pub(crate) fn step_to(app: &mut GpuApp, time: f64) {
     app.step(1);
 }
 
+/// The errors of a configuration's fields at one time.
 pub(crate) struct Errors {
     /// Worst relative L2 of a computed channel against the f64 reference.
     pub(crate) numerical: f64,
     /// RMS over the eight channels of their relative L2 against the full reference.
     pub(crate) field_loss: f64,
+    /// Significant wave height 4√var(h) of the GPU's height fields, m.
     pub(crate) hs_gpu: f64,
+    /// Significant wave height of the simulated sea (the discrete, band-limited spectrum of the
+    /// cascades, `OceanSea`), m.
     pub(crate) hs_expected: f64,
+    /// Significant wave height 4√m₀ of the continuous spectrum over all wavelengths, m.
     pub(crate) hs_continuous: f64,
+    /// Mean-square slope of the GPU's fields, summed over the cascades.
     pub(crate) mss_gpu: f64,
+    /// Mean-square slope of the continuous spectrum over all wavelengths, ∫k²S
+    /// (`spectrum::SPECTRUM_WAVENUMBERS`).
     pub(crate) mss_continuous: f64,
 }
 
+/// The errors of `readback` (every cascade's fields at [`EVAL_TIME`]) against `reference` (the
+/// f64 fields of every cascade at that time) and against `sea`'s spectrum.
 pub(crate) fn field_errors(
     sea: &OceanSea,
     readback: &Readback,
@@ -129,6 +140,8 @@ pub(crate) fn dispersion_errors(app: &mut GpuApp, settings: &OceanSettings) -> (
     result
 }
 
+/// [`dispersion_errors`] with the app's settings already set: steps the app to three times per
+/// cascade and reads its height fields back.
 pub(crate) fn measure_dispersion(app: &mut GpuApp, settings: &OceanSettings) -> (f64, f64) {
     let sea = OceanSea::new(settings);
     let n = sea.fft_size() as usize;

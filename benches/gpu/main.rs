@@ -1,4 +1,4 @@
-//! GPU benchmark: run time against error of the simulation (issue #6).
+//! GPU benchmark: run time against error of the ocean simulation.
 //!
 //! `cargo bench --bench gpu [-- --quick] [--out DIR] [--steps N] [--only NAME,NAME] [--repeat K]
 //! [--repeat-ms MS] [--cufft CUFFT.csv]`, or `-- --report BENCH.csv [--cufft CUFFT.csv]` to
@@ -6,8 +6,9 @@
 //!
 //! Runs the simulation headless (the GPU test harness's app: `bevy_ocean_dev::harness`) over FFT
 //! sizes N, cascade counts, the field sets of [`OceanFields`] (height; + slopes; + choppy
-//! displacement; everything with the Jacobian and foam), the radix-2 baseline FFT and the
-//! update-rate and skip options of issue #7. For every configuration it measures:
+//! displacement; everything with the Jacobian and foam), the radix-2 baseline FFT, round-robin
+//! cascade updates (`cascades_per_frame`), the step timed by one span alone and the quality
+//! levels. For every configuration it measures:
 //!
 //! - **GPU time per pass** (method 1): timestamp queries through Bevy's render diagnostics
 //!   (`OceanPassTiming::PerPass`), a streaming load queued ahead of every frame on hardware
@@ -47,11 +48,15 @@
 //! same batch of inverse 2D FFTs (`benches/cufft.py`) and ours against it. CSV columns are only
 //! appended, so older files (and readers) keep theirs.
 //!
-//! Files: `args.rs` (the command line), `sweep.rs` (the configurations), `bytes.rs` (the byte
-//! model), `errors.rs` (errors against the reference and the spectrum, dispersion),
-//! `report.rs` (percentiles, the Pareto front, the methods' times, CSV and SVG); `main.rs` runs
-//! them; the Markdown report and the cuFFT merge are `bevy_ocean_dev::bench_report` (tested
-//! without a GPU in `tests/gpu/bench_report.rs`).
+//! Files: `args.rs` (the command line), `sweep.rs` (the configurations), `measure.rs` (the
+//! measuring of one configuration: the two methods, the step span alone, the errors),
+//! `bytes.rs` (the byte model), `errors.rs` (errors against the reference and the spectrum,
+//! dispersion), `cpu.rs` (the CPU cost of a frame, with and without the ocean), `report.rs`
+//! (percentiles, the Pareto front, the methods' times, the printed table, CSV and SVG),
+//! `output.rs` (the ceilings CSV, the cuFFT merge and the files written, `--report`); `main.rs`
+//! parses the command line, sets up the app, the ceilings and the load, runs the sweep and
+//! writes the files. The Markdown report and the cuFFT merge are `bevy_ocean_dev::bench_report`
+//! (tested without a GPU in `tests/gpu/bench_report.rs`).
 //!
 //! Byte model (`bytes.rs`), per updated cascade, N² texels, F packed fields, B bytes per output
 //! texel (16 for Rgba32Float), two output textures (displacement, derivatives):
@@ -71,31 +76,30 @@
 
 mod args;
 mod bytes;
+mod cpu;
 mod errors;
+mod measure;
+mod output;
 mod report;
 mod sweep;
 
 use std::{process::ExitCode, time::Instant};
 
-use bevy::{diagnostic::DiagnosticsStore, prelude::*, render::diagnostic::RenderDiagnosticsPlugin};
+use bevy::{prelude::*, render::diagnostic::RenderDiagnosticsPlugin};
 use bevy_ocean::{
-    headless::ocean_simulates,
     prelude::*,
     reference::{ReferenceCascade, ReferenceFields},
-    sim::{OceanFrameStats, OceanPass, OceanPassTiming, OceanStepRepeat, STEP_SPAN_PATH},
 };
 use bevy_ocean_dev::{
-    bench_report::{self, Table},
-    ceilings::{Ceilings, GpuLoad, measure},
+    ceilings::{GpuLoad, measure},
     harness::{GpuApp, GpuAppOptions, chosen_adapter},
-    metrics::Readback,
 };
 
 use args::parse_args;
-use bytes::pass_bytes;
-use errors::{Errors, dispersion_errors, field_errors, step_to};
-use report::{csv, mark_pareto, median_p95, method_times, svg};
-use sweep::{Config, sweep};
+use cpu::{ocean_cpu_cost_ms, update_cpu_ms};
+use measure::{RepeatPlan, Row, Run, run_config};
+use report::{csv, mark_pareto, print_table_header, print_table_row, svg};
+use sweep::sweep;
 
 /// The simulated time at which every configuration's fields are compared, s.
 pub(crate) const EVAL_TIME: f64 = 37.25;
@@ -110,527 +114,8 @@ pub(crate) const STEPS_INTO_EVAL: u32 = 8;
 /// Passes of a step in the bench's columns: the two FFT passes, assembly, mips, foam.
 pub(crate) const PASSES: usize = 5;
 
-pub(crate) struct Row {
-    pub(crate) config: Config,
-    /// Median GPU time of each pass (method 1), µs: the two FFT passes, assembly, mips, foam
-    /// (NaN where the pass does not run).
-    pub(crate) pass_median_us: [f64; PASSES],
-    pass_p95_us: [f64; PASSES],
-    /// Method 1: the sum of a step's pass spans, median and p95, µs.
-    pub(crate) step_median_us: f64,
-    step_p95_us: f64,
-    pub(crate) wall_ms: f64,
-    pub(crate) update_ms: f64,
-    /// Median of the span around the whole step (`render/ocean`), µs: with the per-pass spans
-    /// inside it (method 1's frames).
-    pub(crate) span_us: f64,
-    /// The step's span without per-pass spans, one step per frame, the load as in method 1
-    /// (median, µs), and that frame's wall time (ms).
-    pub(crate) step_only_span_us: f64,
-    pub(crate) step_only_wall_ms: f64,
-    /// Method 2: K steps in one submission, no load (`None`: not run).
-    pub(crate) repeated: Option<Repeated>,
-    pub(crate) stats: OceanFrameStats,
-    pub(crate) bytes: [f64; PASSES],
-    pub(crate) minimum_bytes: f64,
-    pub(crate) errors: Errors,
-    pub(crate) dispersion: (f64, f64),
-    pub(crate) pareto_error: f64,
-    pub(crate) pareto: bool,
-}
-
-/// Method 2 of a configuration: `OceanStepRepeat(k)`, `OceanPassTiming::Step`, no load.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Repeated {
-    pub(crate) k: u32,
-    /// The step span of a frame (all K steps): median and p95, µs.
-    pub(crate) span_us: f64,
-    pub(crate) span_p95_us: f64,
-    /// Wall time of a frame of K steps, median, ms.
-    pub(crate) wall_ms: f64,
-}
-
-/// The column of a pass in the per-pass times: the first FFT pass, the second, the assembly,
-/// the mips, the foam.
-pub(crate) fn pass_slot(pass: OceanPass) -> usize {
-    match pass {
-        OceanPass::FftRows | OceanPass::Radix2Evolve | OceanPass::InitialSpectrum => 0,
-        OceanPass::FftColumns | OceanPass::Radix2Butterfly => 1,
-        OceanPass::Assemble => 2,
-        OceanPass::Mips => 3,
-        OceanPass::Foam => 4,
-    }
-}
-
-fn wait_until_ready(app: &mut GpuApp) {
-    app.step_until("the ocean simulation", 600, |app| ocean_simulates(&app.app));
-}
-
-/// How method 2 picks K, the steps recorded per frame.
-#[derive(Clone, Copy, Debug)]
-enum RepeatPlan {
-    /// Method 2 is not run.
-    Off,
-    /// This K for every configuration.
-    Fixed(u32),
-    /// K = clamp(ceil(target / estimate), min, max), the estimate from method 1.
-    Target { us: f64, min: u32, max: u32 },
-}
-
-impl RepeatPlan {
-    fn k(self, estimate_us: f64) -> Option<u32> {
-        match self {
-            Self::Off => None,
-            Self::Fixed(k) => Some(k),
-            Self::Target { us, min, max } => {
-                Some(if estimate_us.is_finite() && estimate_us > 0.0 {
-                    ((us / estimate_us).ceil() as u32).clamp(min, max)
-                } else {
-                    min
-                })
-            }
-        }
-    }
-}
-
-/// How every configuration is run.
-struct Run<'a> {
-    warm_up: u32,
-    steps: u32,
-    /// Bytes per output texel.
-    texel_bytes: f64,
-    /// The clock-keeping load and its copies per frame (hardware only).
-    load: Option<(&'a GpuLoad, u32)>,
-    /// Frames of the step-only (method 1, no per-pass spans) and repeated (method 2) phases.
-    phase_frames: u32,
-    repeat: RepeatPlan,
-}
-
-/// The newest value of a diagnostic (ms) and when the store got it.
-fn latest(app: &GpuApp, path: &str) -> Option<(Instant, f64)> {
-    let store = app.app.world().resource::<DiagnosticsStore>();
-    store
-        .iter()
-        .find(|d| d.path().as_str() == path)
-        .and_then(|d| d.measurement())
-        .map(|m| (m.time, m.value))
-}
-
-/// Samples of a phase: the step span (µs) of every frame that reported a new one, the wall time
-/// of every frame (ms), and the frame statistics of the last frame.
-struct Phase {
-    spans: Vec<f64>,
-    walls: Vec<f64>,
-    stats: OceanFrameStats,
-}
-
-/// Runs `frames` timed frames after 3 untimed ones (the diagnostics of the previous phase are
-/// read back a frame or two late), the load (if any) queued ahead of each.
-fn run_phase(app: &mut GpuApp, name: &str, frames: u32, load: Option<(&GpuLoad, u32)>) -> Phase {
-    let step_span = format!("{STEP_SPAN_PATH}/elapsed_gpu");
-    let mut phase = Phase {
-        spans: Vec::new(),
-        walls: Vec::new(),
-        stats: OceanFrameStats::default(),
-    };
-    for _ in 0..3 {
-        if let Some((load, copies)) = load {
-            load.submit(copies);
-        }
-        app.step(1);
-    }
-    let mut seen = latest(app, &step_span).map(|(time, _)| time);
-    for _ in 0..frames {
-        if let Some((load, copies)) = load {
-            load.submit(copies);
-        }
-        let start = Instant::now();
-        app.app.update();
-        app.wait_idle();
-        phase.walls.push(start.elapsed().as_secs_f64() * 1e3);
-        let errors = app.render_errors();
-        assert!(errors.is_empty(), "{name}: render errors {errors:?}");
-        phase.stats = *app.render_world().resource::<OceanFrameStats>();
-        if let Some((time, value)) = latest(app, &step_span)
-            && seen != Some(time)
-        {
-            seen = Some(time);
-            phase.spans.push(value * 1e3);
-        }
-    }
-    phase
-}
-
-fn run_config(
-    app: &mut GpuApp,
-    config: &Config,
-    run: &Run,
-    reference: &[ReferenceFields],
-    dispersion: Option<(f64, f64)>,
-) -> Row {
-    let Run {
-        warm_up,
-        steps,
-        texel_bytes,
-        load,
-        phase_frames,
-        repeat,
-    } = *run;
-    let settings = config.settings();
-    app.app.insert_resource(settings.clone());
-    app.render_world_mut()
-        .insert_resource(if config.step_timing_only {
-            OceanPassTiming::Step
-        } else {
-            OceanPassTiming::PerPass
-        });
-    app.render_world_mut().insert_resource(OceanStepRepeat(1));
-    wait_until_ready(app);
-    for _ in 0..warm_up {
-        if let Some((load, copies)) = load {
-            load.submit(copies);
-        }
-        app.step(1);
-    }
-
-    // Method 1: per-pass spans, the load ahead of every frame. Each pass has its column
-    // (`pass_slot`); a step without a pass (the Stockham step has no assembly) leaves it empty.
-    let mut paths: [Option<String>; PASSES] = Default::default();
-    for &pass in OceanPass::step(config.algorithm) {
-        paths[pass_slot(pass)] = Some(pass.gpu_time_path());
-    }
-    let step_span = format!("{STEP_SPAN_PATH}/elapsed_gpu");
-    let mut samples: [Vec<f64>; PASSES] = Default::default();
-    let mut frames_fresh: Vec<[Option<f64>; PASSES]> = Vec::new();
-    let mut span_samples = Vec::new();
-    // Measurements already in the store are earlier frames' (or configurations'): not fresh.
-    let mut span_seen = latest(app, &step_span).map(|(time, _)| time);
-    let mut last_seen: [Option<Instant>; PASSES] = std::array::from_fn(|i| {
-        paths[i]
-            .as_ref()
-            .and_then(|path| latest(app, path))
-            .map(|(time, _)| time)
-    });
-    let mut wall = Vec::new();
-    let mut cpu = Vec::new();
-    let mut stats = OceanFrameStats::default();
-    for _ in 0..steps {
-        if let Some((load, copies)) = load {
-            load.submit(copies);
-        }
-        let start = Instant::now();
-        app.app.update();
-        cpu.push(start.elapsed().as_secs_f64() * 1e3);
-        app.wait_idle();
-        wall.push(start.elapsed().as_secs_f64() * 1e3);
-        let errors = app.render_errors();
-        assert!(
-            errors.is_empty(),
-            "{}: render errors {errors:?}",
-            config.name()
-        );
-        // Round-robin varies per step: keep the step that updated the most cascades.
-        let step_stats = *app.render_world().resource::<OceanFrameStats>();
-        if step_stats.cascades > stats.cascades {
-            stats = step_stats;
-        }
-        let mut fresh = [None; PASSES];
-        for (i, path) in paths.iter().enumerate() {
-            let Some((time, value)) = path.as_ref().and_then(|path| latest(app, path)) else {
-                continue;
-            };
-            if last_seen[i] != Some(time) {
-                last_seen[i] = Some(time);
-                fresh[i] = Some(value * 1e3);
-                samples[i].push(value * 1e3);
-            }
-        }
-        frames_fresh.push(fresh);
-        if let Some((time, value)) = latest(app, &step_span)
-            && span_seen != Some(time)
-        {
-            span_seen = Some(time);
-            span_samples.push(value * 1e3);
-        }
-    }
-    // A step is the sum of the passes that ran: the foam pass only with foam (3 textures).
-    let foam = stats.textures == 3;
-    let mut step_samples: Vec<f64> = frames_fresh
-        .iter()
-        .filter_map(|fresh| {
-            // Every pass of the step but foam, in the columns it has.
-            let core: Option<f64> = (0..4)
-                .filter(|&i| paths[i].is_some())
-                .map(|i| fresh[i])
-                .sum();
-            match (core, fresh[4]) {
-                (Some(core), Some(foam_us)) if foam => Some(core + foam_us),
-                (Some(core), _) if !foam => Some(core),
-                _ => None,
-            }
-        })
-        .collect();
-    let mut pass_median_us = [f64::NAN; PASSES];
-    let mut pass_p95_us = [f64::NAN; PASSES];
-    if config.step_timing_only {
-        // No per-pass spans in this configuration's frames.
-        samples = Default::default();
-        step_samples.clear();
-    }
-    for i in 0..PASSES {
-        (pass_median_us[i], pass_p95_us[i]) = median_p95(std::mem::take(&mut samples[i]));
-    }
-    let (step_median_us, step_p95_us) = median_p95(step_samples);
-    let (wall_ms, _) = median_p95(wall);
-    let (update_ms, _) = median_p95(cpu);
-    let (span_us, _) = median_p95(span_samples);
-
-    // The step's span without per-pass spans, loaded as in method 1, one step per frame.
-    let (step_only_span_us, step_only_wall_ms) = if config.step_timing_only {
-        (span_us, wall_ms)
-    } else {
-        app.render_world_mut()
-            .insert_resource(OceanPassTiming::Step);
-        let phase = run_phase(app, &config.name(), phase_frames, load);
-        (median_p95(phase.spans).0, median_p95(phase.walls).0)
-    };
-
-    // Method 2: K steps in one submission, no load.
-    let estimate = [step_median_us, step_only_span_us, span_us]
-        .into_iter()
-        .filter(|t| t.is_finite())
-        .fold(f64::NAN, f64::min);
-    let repeated = repeat.k(estimate).filter(|&k| k > 0).map(|k| {
-        app.render_world_mut()
-            .insert_resource(OceanPassTiming::Step);
-        app.render_world_mut().insert_resource(OceanStepRepeat(k));
-        let phase = run_phase(app, &config.name(), phase_frames, None);
-        app.render_world_mut().insert_resource(OceanStepRepeat(1));
-        // Every one of the K steps recorded the same passes (round-robin: the same cascades).
-        if phase.stats.cascades == stats.cascades && stats.dispatches > 0 {
-            let per_step = f64::from(phase.stats.dispatches) / f64::from(k);
-            if (per_step - f64::from(stats.dispatches)).abs() > 1.0 {
-                eprintln!(
-                    "gpu bench: {}: {} dispatches in a frame of {k} steps, {} in one step",
-                    config.name(),
-                    phase.stats.dispatches,
-                    stats.dispatches
-                );
-            }
-        }
-        let (span_us, span_p95_us) = median_p95(phase.spans);
-        Repeated {
-            k,
-            span_us,
-            span_p95_us,
-            wall_ms: median_p95(phase.walls).0,
-        }
-    });
-
-    // Errors at one common time, reached by running steps (round-robin: each cascade as last
-    // updated by then, as in a running app).
-    step_to(app, EVAL_TIME - f64::from(STEPS_INTO_EVAL - 1) * TIME_STEP);
-    app.step(STEPS_INTO_EVAL - 1);
-    let readback = Readback::of(app);
-    assert!(
-        (readback.time - EVAL_TIME).abs() < 1e-9,
-        "clock at {}",
-        readback.time
-    );
-    let errors = field_errors(&OceanSea::new(&settings), &readback, reference);
-    let dispersion = dispersion.unwrap_or_else(|| dispersion_errors(app, &settings));
-    let (bytes, minimum_bytes) = pass_bytes(config, &stats, texel_bytes);
-    let hs_error = (errors.hs_gpu - errors.hs_continuous).abs() / errors.hs_continuous;
-    let mss_error = (errors.mss_gpu - errors.mss_continuous).abs() / errors.mss_continuous;
-    Row {
-        config: config.clone(),
-        pass_median_us,
-        pass_p95_us,
-        step_median_us,
-        step_p95_us,
-        wall_ms,
-        update_ms,
-        span_us,
-        step_only_span_us,
-        step_only_wall_ms,
-        repeated,
-        stats,
-        bytes,
-        minimum_bytes,
-        pareto_error: hs_error.max(mss_error).max(errors.field_loss),
-        errors,
-        dispersion,
-        pareto: false,
-    }
-}
-
-/// Median CPU time of `app.update()` (main and render world, the GPU's work excluded: the app
-/// waits for the GPU after each timed update), ms.
-fn update_cpu_ms(app: &mut GpuApp, frames: u32) -> f64 {
-    app.step(10);
-    let mut times = Vec::new();
-    for _ in 0..frames {
-        let start = Instant::now();
-        app.app.update();
-        times.push(start.elapsed().as_secs_f64() * 1e3);
-        app.wait_idle();
-    }
-    median_p95(times).0
-}
-
-/// The ocean's CPU cost per frame: the same headless app with and without `OceanPlugin`
-/// (default settings, an `OceanSurface` in view of a camera, the simulation running), ms.
-fn ocean_cpu_cost_ms(frames: u32) -> (f64, f64) {
-    use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages};
-    let scene = |app: &mut App, ocean: bool| {
-        let mut image = Image::new_uninit(
-            Extent3d {
-                width: 256,
-                height: 144,
-                depth_or_array_layers: 1,
-            },
-            TextureDimension::D2,
-            TextureFormat::Rgba8UnormSrgb,
-            bevy::asset::RenderAssetUsages::RENDER_WORLD,
-        );
-        image.texture_descriptor.usage |=
-            TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC;
-        let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
-        app.world_mut().spawn((
-            Camera3d::default(),
-            bevy::camera::RenderTarget::Image(target.into()),
-            Transform::from_xyz(0.0, 8.0, 0.0).looking_to(Vec3::new(1.0, -0.3, 0.0), Vec3::Y),
-        ));
-        if ocean {
-            let material = app
-                .world_mut()
-                .resource_mut::<Assets<OceanMaterial>>()
-                .add(OceanMaterial::default());
-            app.world_mut()
-                .spawn((OceanSurface::default(), MeshMaterial3d(material)));
-        }
-    };
-    let with = {
-        let mut app = GpuApp::new(|app| {
-            app.add_plugins(OceanPlugin);
-        });
-        scene(&mut app.app, true);
-        update_cpu_ms(&mut app, frames)
-    };
-    let without = {
-        let mut app = GpuApp::new(|_| {});
-        scene(&mut app.app, false);
-        update_cpu_ms(&mut app, frames)
-    };
-    (with, without)
-}
-
-/// The ceilings CSV: the device, the bandwidths, the empty dispatch, the fixed costs per
-/// dispatch (`DispatchCosts`) and the ocean's CPU cost.
-fn ceilings_csv(info: &wgpu::AdapterInfo, ceilings: &Ceilings, cpu_ms: (f64, f64)) -> String {
-    let (with_ocean, without) = cpu_ms;
-    let optional =
-        |v: Option<f64>, digits: usize| v.map_or(String::new(), |v| format!("{v:.digits$}"));
-    let costs = ceilings.dispatch_costs;
-    let mut header = String::from(
-        "device,driver,copy_bytes,buffer_copy_gbps,compute_copy_gbps,empty_dispatch_us,cpu_ms_with_ocean,cpu_ms_without,dispatch_count",
-    );
-    let mut values = format!(
-        "{},{} {},{},{:.1},{},{},{with_ocean:.4},{without:.4},{}",
-        info.name.replace(',', " "),
-        info.driver.replace(',', " "),
-        info.driver_info.replace(',', " "),
-        ceilings.bytes,
-        ceilings.copy_gbps,
-        optional(ceilings.kernel_copy_gbps, 1),
-        optional(ceilings.empty_dispatch_us, 2),
-        costs.map_or(String::new(), |c| c.dispatches.to_string()),
-    );
-    let columns = costs.map(|c| c.columns());
-    for (i, name) in bevy_ocean_dev::ceilings::DISPATCH_COST_COLUMNS
-        .iter()
-        .enumerate()
-    {
-        header.push(',');
-        header.push_str(name);
-        values.push(',');
-        values.push_str(&optional(columns.and_then(|c| c[i].2), 3));
-    }
-    header.push_str(",dispatch_timestamps_inside_passes");
-    values.push(',');
-    values.push_str(&costs.map_or(String::new(), |c| c.timestamps_inside_passes.to_string()));
-    format!("{header}\n{values}\n")
-}
-
-/// Merges the cuFFT CSV (if any) into the bench CSV and writes `gpu_bench.csv`,
-/// `gpu_bench_ceilings.csv` and `gpu_bench.md` into `out`.
-fn write_report(
-    out: &std::path::Path,
-    title: &str,
-    bench_csv: &str,
-    ceilings: &str,
-    cufft: Option<&std::path::Path>,
-) -> Result<(), String> {
-    let mut table = Table::parse(bench_csv).map_err(|e| format!("bench CSV: {e}"))?;
-    let ceilings = Table::parse(ceilings).map_err(|e| format!("ceilings CSV: {e}"))?;
-    if let Some(path) = cufft {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let times =
-            bench_report::parse_cufft(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let matched = bench_report::merge_cufft(&mut table, &times);
-        println!(
-            "cuFFT: {} timings from {}, {matched} of {} rows matched",
-            times.len(),
-            path.display(),
-            table.rows.len()
-        );
-    }
-    let markdown = bench_report::markdown(title, &table, Some(&ceilings));
-    for (name, text) in [
-        ("gpu_bench.csv", table.to_csv()),
-        ("gpu_bench_ceilings.csv", ceilings.to_csv()),
-        ("gpu_bench.md", markdown),
-    ] {
-        let path = out.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    }
-    Ok(())
-}
-
-/// `--report CSV`: the report of an earlier run's CSV (and its `_ceilings.csv` beside it),
-/// with `--cufft`, without a GPU.
-fn rewrite_report(csv_path: &std::path::Path, options: &args::Options) -> ExitCode {
-    let read = |path: &std::path::Path| {
-        std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
-    };
-    let result = read(csv_path).and_then(|bench| {
-        let ceilings_path = bench_report::ceilings_path(csv_path);
-        let ceilings = read(&ceilings_path).unwrap_or_else(|_| "ceilings\n".into());
-        let title = format!("bevy_ocean GPU simulation — {}", csv_path.display());
-        write_report(
-            &options.out,
-            &title,
-            &bench,
-            &ceilings,
-            options.cufft.as_deref(),
-        )
-    });
-    match result {
-        Ok(()) => {
-            println!(
-                "wrote gpu_bench.csv, gpu_bench_ceilings.csv, gpu_bench.md to {}",
-                options.out.display()
-            );
-            ExitCode::SUCCESS
-        }
-        Err(message) => {
-            eprintln!("gpu bench: {message}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
+/// Parses the command line (or re-writes an earlier run's report with `--report`), measures every
+/// configuration of the sweep on the chosen adapter, prints the table and writes the files.
 fn main() -> ExitCode {
     let options = match parse_args() {
         Ok(options) => options,
@@ -650,7 +135,7 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     if let Some(path) = &options.report {
-        return rewrite_report(path, &options);
+        return output::rewrite_report(path, &options);
     }
     let adapter = chosen_adapter();
     let (warm_up, steps) = if options.quick { (5, 30) } else { (50, 500) };
@@ -770,27 +255,7 @@ fn main() -> ExitCode {
         run.phase_frames
     );
     let started = Instant::now();
-    println!(
-        "{:<30} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>4} {:>9} {:>6} {:>9} {:>9} {:>9} {:>9}",
-        "config",
-        "pass1 µs",
-        "pass2 µs",
-        "asm µs",
-        "mips µs",
-        "foam µs",
-        "step µs",
-        "p95 µs",
-        "span µs",
-        "only µs",
-        "wall ms",
-        "K",
-        "m2 µs",
-        "m1/m2",
-        "num L2",
-        "Hs err",
-        "mss err",
-        "disp err"
-    );
+    print_table_header();
     for config in &configs {
         let key = (config.n, config.cascades, config.quality.is_some());
         let settings = config.settings();
@@ -815,30 +280,8 @@ fn main() -> ExitCode {
         if cached.is_none() {
             dispersion_cache = Some((key, row.dispersion));
         }
+        print_table_row(&row, timestamps);
         let e = &row.errors;
-        let methods = method_times(&row, timestamps);
-        println!(
-            "{:<30} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>4} {:>9.1} {:>6.2}{} {:>9.1e} {:>9.4} {:>9.4} {:>9.1e}",
-            config.name(),
-            row.pass_median_us[0],
-            row.pass_median_us[1],
-            row.pass_median_us[2],
-            row.pass_median_us[3],
-            row.pass_median_us[4],
-            row.step_median_us,
-            row.step_p95_us,
-            row.span_us,
-            row.step_only_span_us,
-            row.wall_ms,
-            row.repeated.map_or("-".into(), |r| r.k.to_string()),
-            methods.method2_us,
-            methods.ratio,
-            if methods.differs { "!" } else { " " },
-            e.numerical,
-            (e.hs_gpu - e.hs_continuous).abs() / e.hs_continuous,
-            (e.mss_gpu - e.mss_continuous).abs() / e.mss_continuous,
-            row.dispersion.0,
-        );
         let finite = e.numerical.is_finite() && e.hs_gpu.is_finite() && e.mss_gpu.is_finite();
         if !finite {
             eprintln!("gpu bench: {}: non-finite error", config.name());
@@ -872,14 +315,14 @@ fn main() -> ExitCode {
         info.name,
         if options.quick { " (quick)" } else { "" }
     );
-    let ceilings_csv = ceilings_csv(&info, &ceilings, (with_ocean, without));
+    let ceilings_csv = output::ceilings_csv(&info, &ceilings, (with_ocean, without));
     let svg_path = options.out.join("gpu_bench.svg");
     if let Err(e) = std::fs::write(&svg_path, svg(&rows, timestamps, &title)) {
         eprintln!("gpu bench: cannot write {}: {e}", svg_path.display());
         return ExitCode::FAILURE;
     }
     let bench_csv = csv(&rows, &ceilings, timestamps);
-    if let Err(message) = write_report(
+    if let Err(message) = output::write_report(
         &options.out,
         &title,
         &bench_csv,

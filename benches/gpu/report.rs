@@ -1,11 +1,12 @@
-//! The bench's report: percentiles, the Pareto front of time against error, the CSV table and
-//! the SVG plot.
+//! The bench's report: takes the measured [`Row`]s and produces their percentiles, the Pareto
+//! front of time against error, the two methods' times, the table printed as the run goes, the
+//! CSV and the SVG plot.
 
 use std::fmt::Write as _;
 
 use bevy_ocean_dev::ceilings::Ceilings;
 
-use crate::Row;
+use crate::measure::Row;
 
 /// Median and 95th percentile.
 pub(crate) fn median_p95(mut values: Vec<f64>) -> (f64, f64) {
@@ -28,6 +29,7 @@ pub(crate) fn time_axis(row: &Row, timestamps: bool) -> f64 {
     }
 }
 
+/// Marks the rows no other row beats in both time ([`time_axis`]) and Pareto error.
 pub(crate) fn mark_pareto(rows: &mut [Row], timestamps: bool) {
     let points: Vec<(f64, f64)> = rows
         .iter()
@@ -47,7 +49,9 @@ pub(crate) fn mark_pareto(rows: &mut [Row], timestamps: bool) {
 /// marginal wall time of a step, (frame of K steps − frame of one) / (K − 1)).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct MethodTimes {
+    /// Method 1's time per step (the plot's x axis, [`time_axis`]), µs.
     pub(crate) method1_us: f64,
+    /// Method 2's time per step (NaN without method 2), µs.
     pub(crate) method2_us: f64,
     /// Method 1 / method 2.
     pub(crate) ratio: f64,
@@ -60,6 +64,7 @@ pub(crate) struct MethodTimes {
 /// Threshold of [`MethodTimes::differs`].
 pub(crate) const METHODS_DIFFER: f64 = 0.10;
 
+/// The two methods' times of a row and their ratio.
 pub(crate) fn method_times(row: &Row, timestamps: bool) -> MethodTimes {
     let method1_us = time_axis(row, timestamps);
     let wall_step_us = row.repeated.map_or(f64::NAN, |r| {
@@ -84,6 +89,61 @@ pub(crate) fn method_times(row: &Row, timestamps: bool) -> MethodTimes {
     }
 }
 
+/// Prints the header of the table a run prints as it goes, one row per configuration.
+pub(crate) fn print_table_header() {
+    println!(
+        "{:<30} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>4} {:>9} {:>6} {:>9} {:>9} {:>9} {:>9}",
+        "config",
+        "pass1 µs",
+        "pass2 µs",
+        "asm µs",
+        "mips µs",
+        "foam µs",
+        "step µs",
+        "p95 µs",
+        "span µs",
+        "only µs",
+        "wall ms",
+        "K",
+        "m2 µs",
+        "m1/m2",
+        "num L2",
+        "Hs err",
+        "mss err",
+        "disp err"
+    );
+}
+
+/// Prints a configuration's row of the table: the per-pass, step, span and wall times (method
+/// 1), method 2's K and time per step, the methods' ratio (`!`: they differ by more than
+/// [`METHODS_DIFFER`]), the numerical error, the H_s, slope and dispersion errors.
+pub(crate) fn print_table_row(row: &Row, timestamps: bool) {
+    let e = &row.errors;
+    let methods = method_times(row, timestamps);
+    println!(
+        "{:<30} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>4} {:>9.1} {:>6.2}{} {:>9.1e} {:>9.4} {:>9.4} {:>9.1e}",
+        row.config.name(),
+        row.pass_median_us[0],
+        row.pass_median_us[1],
+        row.pass_median_us[2],
+        row.pass_median_us[3],
+        row.pass_median_us[4],
+        row.step_median_us,
+        row.step_p95_us,
+        row.span_us,
+        row.step_only_span_us,
+        row.wall_ms,
+        row.repeated.map_or("-".into(), |r| r.k.to_string()),
+        methods.method2_us,
+        methods.ratio,
+        if methods.differs { "!" } else { " " },
+        e.numerical,
+        (e.hs_gpu - e.hs_continuous).abs() / e.hs_continuous,
+        (e.mss_gpu - e.mss_continuous).abs() / e.mss_continuous,
+        row.dispersion.0,
+    );
+}
+
 /// The copy bandwidth the passes are compared with: the faster of the buffer copy (copy engine,
 /// wall clock) and the compute copy (timestamps), GB/s.
 pub(crate) fn bandwidth_ceiling(ceilings: &Ceilings) -> f64 {
@@ -93,8 +153,8 @@ pub(crate) fn bandwidth_ceiling(ceilings: &Ceilings) -> f64 {
 }
 
 /// The bench's CSV. Columns are only ever appended (older readers find theirs where they were);
-/// `step_us` is method 1's step (the sum of the pass spans, the foam pass included since it
-/// exists), the `*_gbps` and `*_ratio` columns use one step's bytes and one step's time.
+/// `step_us` is method 1's step (the sum of the pass spans, the foam pass included); the
+/// `*_gbps` and `*_ratio` columns use one step's bytes and one step's time.
 pub(crate) fn csv(rows: &[Row], ceilings: &Ceilings, timestamps: bool) -> String {
     let ceiling = bandwidth_ceiling(ceilings);
     let mut out = String::from(

@@ -1,5 +1,6 @@
-//! The configurations the bench runs: FFT sizes × cascade counts × field sets, the baseline
-//! FFT, round-robin, step-span-only timing and the quality levels.
+//! The configurations the bench runs: takes `--quick` and produces the sweep, FFT sizes ×
+//! cascade counts × field sets, the radix-2 baseline FFT, round-robin cascade updates, the step
+//! timed by one span alone and the quality levels, with each configuration's settings and name.
 
 use std::fmt::Write as _;
 
@@ -8,13 +9,19 @@ use bevy_ocean::{prelude::*, settings::OceanFields};
 
 /// Tiles of 1 to 4 cascades: the first `c` of these, m.
 pub(crate) const TILES: [f32; 4] = [1000.0, 160.0, 26.0, 4.3];
+
 /// One configuration of the sweep.
 #[derive(Clone, Debug)]
 pub(crate) struct Config {
+    /// FFT size N.
     pub(crate) n: u32,
+    /// Cascades: the first this many of [`TILES`].
     pub(crate) cascades: usize,
+    /// The fields computed.
     pub(crate) fields: OceanFields,
+    /// The FFT: Stockham, or the radix-2 baseline.
     pub(crate) algorithm: OceanFftAlgorithm,
+    /// Cascades updated per frame, round-robin (0: all).
     pub(crate) cascades_per_frame: u32,
     /// A quality level applied to the default settings instead of the fields above.
     pub(crate) quality: Option<OceanQuality>,
@@ -23,6 +30,7 @@ pub(crate) struct Config {
 }
 
 impl Config {
+    /// The ocean settings of this configuration (validated).
     pub(crate) fn settings(&self) -> OceanSettings {
         if let Some(level) = self.quality {
             let mut settings = OceanSettings::default();
@@ -51,6 +59,8 @@ impl Config {
         settings
     }
 
+    /// The configuration's name in the table, the CSV and `--only` ("4x512² all+foam rr1");
+    /// `benches/cufft.py` writes the same names.
     pub(crate) fn name(&self) -> String {
         if let Some(level) = self.quality {
             return format!("level {level:?} ({}x{}²)", self.cascades, self.n);
@@ -75,6 +85,8 @@ impl Config {
     }
 }
 
+/// Every configuration of a run, in the order they run (`quick`: N ∈ {64, 128}, 1 and 4
+/// cascades, fewer span-only rows and the low and medium levels).
 pub(crate) fn sweep(quick: bool) -> Vec<Config> {
     let sizes: &[u32] = if quick {
         &[64, 128]
@@ -103,7 +115,8 @@ pub(crate) fn sweep(quick: bool) -> Vec<Config> {
                 configs.push(base(n, cascades, fields));
             }
         }
-        // The baseline FFT, and round-robin updates (issue #7), on four cascades.
+        // The baseline FFT, and round-robin updates (one or two cascades a frame), on four
+        // cascades.
         configs.push(Config {
             algorithm: OceanFftAlgorithm::Radix2Baseline,
             ..base(n, 4, OceanFields::All)
