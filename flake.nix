@@ -27,7 +27,7 @@
     {
       devShells = forEachSystem (pkgs:
         let
-          # Bevy 0.19.1 and bevy_egui 0.42 build with rustc 1.95 (the project's pinned toolchain).
+          # Bevy 0.19.1 and bevy_egui 0.40–0.42 build with rustc 1.95 (the project's pinned toolchain).
           rust = pkgs.rust-bin.stable."1.95.0".default.override {
             extensions = [ "rust-src" "clippy" "rustfmt" ];
           };

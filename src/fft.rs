@@ -5,8 +5,8 @@
 //! the step transforms and the device's workgroup memory, and produces what the `fft.wgsl`
 //! passes need ([`OceanFftKernel`]): the radices of the stages, the lines per workgroup, how many
 //! fields cross workgroup memory at once, and the twiddle table `e^{+2πi m/N}` for m < N,
-//! computed in f64 and rounded once to f32 (hardware `sin`/`cos` would triple the FFT error,
-//! design-notes §2).
+//! computed in f64 and rounded once to f32 (hardware `sin`/`cos` would triple the FFT error:
+//! docs/physics.md, *FFT*).
 //!
 //! The kernel is a mixed-radix Stockham autosort FFT (Stockham 1966; the formulation of
 //! Bainville, *OpenCL Fast Fourier Transform*, 2010; radices in registers as in Govindaraju et
@@ -282,7 +282,7 @@ fn bit_reverse(i: u32, bits: u32) -> u32 {
 }
 
 /// The butterfly table of the baseline multi-pass radix-2 FFT (decimation in time, the
-/// "butterfly texture" of the design's own implementation and of most GPU FFT oceans):
+/// "butterfly texture" of most GPU FFT oceans):
 /// `log₂N` stages × N entries, stage-major. Stage 0 reads the input in bit-reversed order, so
 /// the result comes out in natural order. One dispatch per stage per axis.
 ///

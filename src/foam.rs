@@ -1,6 +1,6 @@
 //! Foam from the folding of the drawn surface, in plain Rust: the foam grid, the Jacobian of the
 //! summed cascades on it, the per-second foam update, and a CPU mirror of the GPU's foam pass
-//! (`sim/foam.wgsl`) for tests and calibration.
+//! (`src/sim/foam.wgsl`) for tests and calibration.
 //!
 //! Takes every cascade's displacement derivatives (λ∂D_x/∂x, λ∂D_z/∂z, λ∂D_x/∂z, with their box
 //! mip chains) and produces the foam coverage on one grid over the first cascade's tile:
@@ -13,17 +13,17 @@
 //!   CPU mirror is exact) at the level whose texel is the foam texel's size ([`foam_lod`]):
 //!   waves shorter than a foam texel are averaged out. The Jacobian of the sum is
 //!   `J = (1 + ΣDxx)(1 + ΣDzz) − (ΣDxz)²`: folding is a property of the summed surface (one
-//!   cascade alone rarely folds; design-notes §5). Foam grows from J₁, the Jacobian of the
+//!   cascade alone rarely folds; docs/physics.md, *Foam*). Foam grows from J₁, the Jacobian of the
 //!   physical surface (λ = 1, [`breaking_jacobian`]), not of the drawn one: the choppiness λ
 //!   changes the look, not how much of the sea breaks. The foam texture keeps the drawn J_λ.
 //! - Coverage f obeys `df/dt = −ζ f + G max(0, T − J₁)`, integrated exactly for a constant J over
 //!   each step ([`OceanFoamStep`]), clamped to [0, 1]: the same at any frame rate.
 //!
-//! Calibration (README, *The measured ocean*): with T = 0.78, G = 16/s, ζ = 0.1/s the whitecap
-//! fraction (area with coverage above ½) of a fully developed sea is within a factor of two of
-//! Monahan & O'Muircheartaigh (1980) at 10, 15, 20 and 26 m/s on the default cascades; one
-//! 30 fps step adds at most 0.2 to a texel's coverage (foam needs about half a second of
-//! compression to show).
+//! Calibration (docs/physics.md, *Laws the tests check*): with T = 0.78, G = 16/s, ζ = 0.1/s
+//! the whitecap fraction (area with coverage above ½) of a fully developed sea is within a
+//! factor of two of Monahan & O'Muircheartaigh (1980) at 10, 15, 20 and 26 m/s on the default
+//! cascades; one 30 fps step adds at most 0.2 to a texel's coverage (foam needs about half a
+//! second of compression to show).
 
 use crate::{settings::OceanFoamSettings, spectrum::positive};
 
@@ -146,7 +146,7 @@ impl<const C: usize> MipChain<C> {
     }
 
     /// Bilinear sample of level `level` at texture coordinate `uv` (repeating), as
-    /// `bilinear` in `foam.wgsl` does it.
+    /// `bilinear` in `src/sim/sampling.wgsl` (which the foam pass uses) does it.
     pub fn bilinear(&self, uv: [f64; 2], level: usize) -> [f64; C] {
         let level = level.min(self.levels.len() - 1);
         let size = (self.n as usize >> level).max(1);

@@ -1,4 +1,5 @@
-//! The CPU reference simulation, in f64 (design §1.2.4–1.2.5).
+//! The CPU reference simulation, in f64 (docs/physics.md, *Choppy displacement and the Jacobian*
+//! and *FFT*; Tessendorf 2004).
 //!
 //! Takes the spectrum of [`crate::spectrum`] for one cascade and produces, at any simulated
 //! time, the eight real fields of the GPU simulation on the cascade's N×N grid, by inverse FFT
@@ -13,14 +14,14 @@
 //! | ∂D_x/∂z = ∂D_z/∂x | −k_x k_z/k ĥ |
 //!
 //! with `ĥ(k⃗, t) = h₀(k⃗) e^{−iφ} + conj(h₀(−k⃗)) e^{iφ}`, φ = ω t from [`crate::spectrum::phase`].
-//! Conventions (both differ in sign from the design document, which follows Tessendorf's
+//! Conventions (docs/physics.md, *Conventions*; both are the opposite signs of Tessendorf's
 //! notation): a wave of h₀(k⃗) travels *along* k⃗, and D has the sign of a Gerstner wave, so a
 //! positive choppiness λ sharpens crests: the surface point of texel x⃗ is
 //! `(x + λD_x, h, z + λD_z)`, and the Jacobian of that map,
-//! `J = (1 + λ ∂D_x/∂x)(1 + λ ∂D_z/∂z) − (λ ∂D_x/∂z)²` (design-notes §1), is below 1 on crests.
+//! `J = (1 + λ ∂D_x/∂x)(1 + λ ∂D_z/∂z) − (λ ∂D_x/∂z)²`, is below 1 on crests.
 //!
 //! Eight real fields take four complex transforms: each field's spectrum is Hermitian, so
-//! `IFFT(Â + iB̂) = A + iB` carries two (design-notes §2). The packing is the GPU's:
+//! `IFFT(Â + iB̂) = A + iB` carries two (docs/physics.md, *FFT*). The packing is the GPU's:
 //! (h, ∂D_x/∂z), (∂h/∂x, ∂h/∂z), (D_x, D_z), (∂D_x/∂x, ∂D_z/∂z).
 //!
 //! This is the ground truth of the GPU tests and benchmarks and the basis of CPU wave queries.
@@ -523,7 +524,7 @@ mod tests {
 
     #[test]
     fn seed_averaged_variance_matches_the_spectrum() {
-        // E[mean_x h²] = Σ Ψ Δk² (design-notes §1): the amplitude normalisation.
+        // E[mean_x h²] = Σ Ψ Δk² (docs/physics.md, *Spectrum normalisation*).
         let p = sea();
         let n = 32;
         let band = cascade_bands(&[80.0], n, 2.0)[0];
@@ -543,7 +544,8 @@ mod tests {
             (mean - expected).abs() < 3.0 * standard_error,
             "mean {mean}, expected {expected}, standard error {standard_error}"
         );
-        // A 2× amplitude error (the design's factors) would be far outside.
+        // A variance twice or four times too large (a factor 2 in Ψ or a missing /2) would be
+        // far outside.
         assert!(3.0 * standard_error < expected);
     }
 

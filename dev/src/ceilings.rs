@@ -1,8 +1,8 @@
-//! Ceilings the simulation's passes are measured against (issue #6): the device's copy
+//! Ceilings the simulation's passes are measured against (BENCHMARKS.md): the device's copy
 //! bandwidth, by a buffer-to-buffer copy (wall clock over many copies in one submission) and by
 //! a compute kernel copying vec4s (timestamp queries), the cost of an empty dispatch, and what a
 //! dispatch costs in a chain of dependent passes with and without per-pass queries
-//! ([`DispatchCosts`], issue #15: the fixed cost per pass of tiny steps).
+//! ([`DispatchCosts`]: the fixed cost per pass of tiny steps).
 //!
 //! `cargo test --test gpu ceilings -- --nocapture` prints them (`tests/gpu/ceilings.rs`). On hardware the copies move
 //! 256 MiB (larger than any GPU's L2 cache); on a software adapter 8 MiB, and only finiteness is

@@ -1,18 +1,17 @@
-//! The water BRDF in plain Rust (design §1.2.6.4–1.2.6.10): the CPU mirror of the shader's
-//! lighting, unit-tested without a GPU.
+//! The water BRDF in plain Rust (docs/physics.md, *Water shading (Fresnel, GGX/Beckmann/Blinn–
+//! Phong, subsurface)*): the CPU mirror of the shader's lighting, unit-tested without a GPU.
 //!
 //! Takes unit vectors — surface normal N, toward the viewer V, toward the sun L — a roughness
 //! and optical constants, and produces reflectances:
-//! - Schlick Fresnel with `F0 = ((n₁ − n₂)/(n₁ + n₂))²` ≈ 0.020 for air/water (the design's
-//!   `(n₁n₂/(n₁ + n₂))²` is a typo: it would give 0.33);
+//! - Schlick Fresnel (Schlick 1994) with `F0 = ((n₁ − n₂)/(n₁ + n₂))²` ≈ 0.020 for air/water;
 //! - the GGX (Trowbridge–Reitz) distribution with α = roughness², roughness clamped to
 //!   [`MIN_ROUGHNESS`] so a mirror-flat setting does not make D a delta function;
-//! - Smith masking–shadowing for GGX with the angle to the surface normal (the design uses
-//!   H·L), `Λ(ω) = (−1 + √(1 + α² tan²θ_ω))/2`, height-correlated `G₂ = 1/(1 + Λ(V) + Λ(L))`
+//! - Smith masking–shadowing for GGX with the angle θ_ω of each direction to the surface
+//!   normal, `Λ(ω) = (−1 + √(1 + α² tan²θ_ω))/2`, height-correlated `G₂ = 1/(1 + Λ(V) + Λ(L))`
 //!   (Heitz 2014);
 //! - the microfacet specular `F G₂ D / (4 N·L N·V)`, finite at grazing angles;
-//! - normalised Blinn–Phong `(s + 8)/(8π) (N·H)^s` with `H = normalize(L + V)` (the design
-//!   forgets to normalise H), the switchable alternative;
+//! - normalised Blinn–Phong `(s + 8)/(8π) (N·H)^s` with the unit half vector
+//!   `H = normalize(L + V)`, the switchable alternative;
 //! - the empirical subsurface scattering of Atlas (Mihelich & Tcheblokov, GDC 2019).
 
 use std::f32::consts::PI;

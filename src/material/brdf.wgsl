@@ -126,7 +126,7 @@ fn specular_blinn_phong(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, shininess: f32
     return (s + 8.0) / (8.0 * PI) * pow(max(dot(n, h), 0.0), s);
 }
 
-// k₁..k₄ of the design (naga_oil forbids identifiers ending in digits in libraries).
+// k₁..k₄ of Atlas's subsurface term (naga_oil forbids identifiers ending in digits in libraries).
 struct SubsurfaceParams {
     // k₁
     crest_strength: f32,

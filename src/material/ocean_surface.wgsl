@@ -1,6 +1,7 @@
 // The lit ocean surface (forward pass): the clipmap displaced by the simulation, shaded with
-// L_eye = (1 − F) L_scatter + L_specular + F L_env, lerped toward foam (design §1.2.6), then
-// Bevy's fog and in-shader tonemapping.
+// L_eye = (1 − F) L_scatter + L_specular + F L_env, lerped toward foam (docs/physics.md, *Water
+// shading (Fresnel, GGX/Beckmann/Blinn–Phong, subsurface)*), then Bevy's fog and in-shader
+// tonemapping.
 
 #import bevy_ocean::surface::{material, place_vertex, sample_surface}
 #import bevy_ocean::brdf

@@ -1,4 +1,4 @@
-//! Finite-depth dispersion with capillary waves (design §1.2.3.1).
+//! Finite-depth dispersion with capillary waves (docs/physics.md, *Dispersion*).
 //!
 //! ω(k) = √((g k + (σ/ρ) k³) · tanh(k h))
 //!
@@ -6,16 +6,16 @@
 //! velocity dω/dk (m/s). The same relation feeds the initial spectrum, the Jacobian (dω/dk)/k of
 //! the wavenumber spectrum and the time evolution, so the three never disagree.
 //!
-//! Correction to the design document: its dω/dk differentiates `g k + (σ/ρ) k³` as if it were
-//! constant; the derivative is
+//! The derivative differentiates both factors, `g k + (σ/ρ) k³` and `tanh(k h)`:
 //! `dω/dk = [(g + 3(σ/ρ)k²) tanh(kh) + (g k + (σ/ρ)k³) h sech²(kh)] / (2ω)`.
 //!
-//! Numerical care (design-notes §2): `tanh` is evaluated at `min(kh, 20)` and `sech²` from
-//! `e^{-2kh}` so neither overflows for deep water; an infinite depth is the deep-water limit.
+//! Numerical care (docs/physics.md, *Numerical safeguards*): `tanh` is evaluated at
+//! `min(kh, 20)` and `sech²` from `e^{-2kh}` so neither overflows for deep water; an infinite
+//! depth is the deep-water limit.
 
-/// Surface tension of clean sea water against air, N/m (σ in the design).
+/// Surface tension of clean sea water against air, N/m (σ of the dispersion relation).
 pub const WATER_SURFACE_TENSION: f64 = 0.074;
-/// Density of water, kg/m³ (ρ in the design).
+/// Density of water, kg/m³ (ρ of the dispersion relation).
 pub const WATER_DENSITY: f64 = 1000.0;
 /// Argument beyond which tanh is 1 to f64 precision (tanh(20) = 1 − 8.5·10⁻¹⁸): `kh` beyond it
 /// is deep water, and every `tanh` of the crate is evaluated at `min(x, TANH_SATURATION)`.

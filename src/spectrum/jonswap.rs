@@ -1,6 +1,6 @@
 //! JONSWAP frequency spectrum with an energy-consistent fetch law, and Kitaigorodskii's depth
-//! attenuation (TMA) (design §1.2.3.2–1.2.3.3; Hasselmann et al. 1973, Bouws et al. 1985,
-//! Horvath 2015).
+//! attenuation (TMA) (docs/physics.md, *Spectrum (JONSWAP, TMA)*; Hasselmann et al. 1973,
+//! Bouws et al. 1985, Horvath 2015).
 //!
 //! Takes an angular frequency ω (rad/s) and produces the one-sided variance density S(ω)
 //! (m²·s), with `∫ S dω = m0`, the variance of the surface height.
@@ -24,12 +24,12 @@
 //!
 //! Against the laws (tested below): within 2.5 % of Kahma–Calkoen's H_s for χ from 10² to 10⁴,
 //! within 0.1 % of Pierson–Moskowitz fully developed for U₁₀ from 3 to 30 m/s; the energy
-//! reaches 99 % of Pierson–Moskowitz by χ ≈ 4·10⁴. The design's Hasselmann α(χ), ω_p(χ) with a
-//! fixed γ = 3.3 were not energy-consistent (27 % above Pierson–Moskowitz fully developed at
-//! 7 m/s) and never saturated.
+//! reaches 99 % of Pierson–Moskowitz by χ ≈ 4·10⁴. Hasselmann's α(χ), ω_p(χ) with a fixed
+//! γ = 3.3 are not energy-consistent (27 % above Pierson–Moskowitz fully developed at 7 m/s)
+//! and never saturate, so they are not used.
 //!
-//! Correction to the design document: Kitaigorodskii's Φ rises to 1 at ω_h = 2 and stays there;
-//! the design's piecewise formula falls again above ω_h = 2.
+//! Kitaigorodskii's Φ rises to 1 at ω_h = 2 and stays there: the quadratic branch
+//! 1 − ½(2 − ω_h)² is used only up to its maximum.
 
 use super::integrate_log;
 

@@ -1,4 +1,5 @@
-//! The wave spectrum in f64, without a GPU (design §1.2.3–1.2.4.3).
+//! The wave spectrum in f64, without a GPU (docs/physics.md, from *Dispersion* to *Initial
+//! spectrum and noise*).
 //!
 //! Takes the physical sea state (gravity, depth, wind, fetch, γ, swell, spread) and produces:
 //! - the directional wavenumber spectrum Ψ(k⃗) (m⁴), normalised so that `∫ Ψ d²k = m0`, the
@@ -10,7 +11,7 @@
 //!   (the spectrum is scaled down; Nelson 1994, H_s/d ≤ 0.55 over a flat bottom);
 //! - each cascade's disjoint wavenumber band ([`cascade_bands`]);
 //! - the initial amplitudes h₀(k⃗) of one cascade ([`initial_spectrum`]) with
-//!   `E|h₀|² = Ψ Δk² / 2` (design-notes §1: the design's factors give 4× the variance);
+//!   `E|h₀|² = Ψ Δk² / 2` (docs/physics.md, *Spectrum normalisation*);
 //! - the exact, periodic phase of each wave ([`phase`]).
 //!
 //! The GPU passes evaluate the same formulas in f32; the tests of `tests/gpu` compare them with
@@ -309,10 +310,10 @@ fn least_r2_reaching(k: f64, dk: f64) -> u32 {
 /// and `samples_per_wavelength` (≥ 2) for the shortest wave of each band.
 ///
 /// Cascade i simulates up to `k_max,i = 2π N / (samples_per_wavelength · L_i)`, so its shortest
-/// wave spans that many texels (design-notes §2: at least four, or foam shows grid lines); the
-/// next cascade takes over from there. No wave is simulated twice. Where a cascade's tile is so
-/// much smaller than the previous one that its fundamental 2π/L lies above the previous band's
-/// edge, the waves in between are lost: [`band_gaps`] reports them.
+/// wave spans that many texels (fewer than about four shows the foam's grid: docs/physics.md,
+/// *Cascades*); the next cascade takes over from there. No wave is simulated twice. Where a
+/// cascade's tile is so much smaller than the previous one that its fundamental 2π/L lies above
+/// the previous band's edge, the waves in between are lost: [`band_gaps`] reports them.
 pub fn cascade_bands(
     tile_lengths: &[f64],
     n: u32,
@@ -361,7 +362,8 @@ pub fn wave_vector(i: u32, j: u32, n: u32, tile_length: f64) -> DVec2 {
 }
 
 /// Whether bin (i, j) takes part in the simulation: not the DC bin, not the Nyquist row or
-/// column (whose Hermitian partners are themselves, design-notes §2), inside the band.
+/// column (whose Hermitian partners are not on the grid: docs/physics.md, *Initial spectrum and
+/// noise*), inside the band.
 pub fn bin_is_active(i: u32, j: u32, n: u32, band: &CascadeBand) -> bool {
     bin_in_bounds(i, j, n, band.r2_bounds())
 }

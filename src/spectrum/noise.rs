@@ -1,4 +1,5 @@
-//! Deterministic Gaussian pairs for the initial spectrum (design §1.2.4.3).
+//! Deterministic Gaussian pairs for the initial spectrum (docs/physics.md, *Initial spectrum and
+//! noise*; Box & Muller 1958).
 //!
 //! Takes (seed, cascade, signed wavenumber index n, m) and produces two independent standard
 //! normal numbers (ξr, ξi). The pair depends on the *signed* index, not on the texel, so raising
@@ -6,7 +7,7 @@
 //!
 //! Only 32-bit integer operations feed the uniforms (WGSL has no 64-bit integers), so the GPU's
 //! initial-spectrum pass computes bit-identical uniforms; they are multiples of 2⁻²³ offset by
-//! 2⁻²⁴, exact in f32, never 0 (Box–Muller's `ln(0)`, design-notes §2) and never 1.
+//! 2⁻²⁴, exact in f32, never 0 (Box–Muller's `ln(0)`) and never 1.
 
 use std::f64::consts::TAU;
 

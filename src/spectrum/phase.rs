@@ -1,4 +1,4 @@
-//! Exact, periodic wave phases (design-notes §2, "Time").
+//! Exact, periodic wave phases (docs/physics.md, *Time and looping*).
 //!
 //! Takes a wave's angular frequency ω (rad/s), the loop period T (s) and the simulated time t (s)
 //! and produces its phase ω t in [−π, π), exactly periodic in T and free of drift at any t.

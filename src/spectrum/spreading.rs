@@ -1,11 +1,11 @@
-//! Directional spreading: Donelan–Banner, with Horvath's swell and a spread blend (design
-//! §1.2.3.4; Donelan, Hamilton & Hui 1985; Horvath 2015 §5).
+//! Directional spreading: Donelan–Banner, with Horvath's swell and a spread blend
+//! (docs/physics.md, *Directional spreading*; Donelan, Hamilton & Hui 1985; Horvath 2015 §5).
 //!
 //! Takes an angular frequency ω (rad/s) and a direction θ relative to the wind (rad) and produces
 //! the spreading D(ω, θ) (1/rad), normalised so that `∫_{-π}^{π} D dθ = 1` for every ω.
 //!
 //! - Donelan–Banner: `D = β / (2 tanh(βπ)) · sech²(βθ)` with β piecewise in ω/ω_p. Its limit as
-//!   β → 0 is the uniform 1/(2π), used below β = 10⁻⁶ (design-notes §2).
+//!   β → 0 is the uniform 1/(2π), used below β = 10⁻⁶ (the formula is 0/0 at β = 0).
 //! - Swell (Horvath eq. 44): Horvath elongates a cos-2s spreading by adding
 //!   `s_ξ = 16 tanh(ω_p/ω) ξ²` to its exponent s, so long waves (ω < ω_p) narrow the most. We add
 //!   s_ξ in the same currency to Donelan–Banner by matching angular variances: sech²(βθ) has

@@ -107,7 +107,7 @@ pub(crate) fn compare_with_reference(
 /// Full precision (rgba32float): f32 spectrum, f32 FFT with f64 twiddles, exact integer
 /// phases. Measured on lavapipe (2026-12-16): 4.1e-6 for the mixed-radix kernel and 4.0e-6 for
 /// the radix-2 baseline (the f32 spectrum and phases dominate, not the transform); the bound is
-/// the accuracy target of the FFT (issue #15).
+/// the accuracy target of the FFT (docs/physics.md, *FFT*).
 pub(crate) const REFERENCE_TOLERANCE: f64 = 5e-6;
 /// Half precision (rgba16float): the 11-bit mantissa (ε/2 = 2.4e-4) dominates. Measured: 4.4e-4.
 const HALF_TOLERANCE: f64 = 1e-3;
