@@ -68,7 +68,9 @@ pub const SLOPE_VARIANCE_LEVELS: usize = 12;
 /// k = 2.78/w, rad (used for the slopes a mip level removes).
 pub const BOX_FILTER_CUTOFF: f64 = 2.783;
 
-/// Registers [`OceanMaterial`] and its shaders. Added by [`crate::OceanPlugin`].
+/// Registers [`OceanMaterial`] and its shaders. Added by [`crate::OceanPlugin`]. It needs
+/// [`crate::sim::OceanSimulationPlugin`]: the material samples its textures, and its shaders import
+/// the simulation's WGSL sampling library (`bevy_ocean::sampling`), which that plugin registers.
 pub struct OceanMaterialPlugin;
 
 impl Plugin for OceanMaterialPlugin {
