@@ -224,7 +224,11 @@ pub fn bake(args: &Args) -> Result<(), String> {
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
 
     let mut app = headless_app(settings.clone());
-    headless::wait_for_ocean(&mut app, MAX_WARM_UP_FRAMES)?;
+    let warm_up = headless::HeadlessRun {
+        wait_for_ocean: Some(MAX_WARM_UP_FRAMES),
+        ..default()
+    };
+    warm_up.run(&mut app)?;
     let sea = app.world().resource::<OceanSea>().clone();
     let n = sea.fft_size();
 
@@ -501,7 +505,6 @@ fn headless_app(settings: OceanSettings) -> App {
     app.insert_resource(settings)
         .insert_resource(OceanClockSource::Manual)
         .add_plugins(OceanPlugin);
-    headless::finish(&mut app);
     app
 }
 

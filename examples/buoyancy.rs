@@ -11,12 +11,7 @@
 //! `cargo run --release --example buoyancy -- --frames 300 --screenshot buoys.png` renders 300
 //! frames headless and writes the last one.
 
-use bevy::{
-    camera::{Exposure, RenderTarget},
-    light::light_consts::lux,
-    math::DVec2,
-    prelude::*,
-};
+use bevy::{camera::Exposure, light::light_consts::lux, math::DVec2, prelude::*};
 use bevy_ocean::{headless, prelude::*};
 
 /// Density of sea water, kg/m³.
@@ -113,12 +108,13 @@ fn main() {
 
 /// Runs `frames` frames and writes the last one as a PNG.
 fn run_headless(app: &mut App, options: &Options) -> Result<(), String> {
-    headless::finish(app);
-    for _ in 0..options.frames.unwrap_or(120) {
-        app.update();
-    }
     let path = options.screenshot.as_ref().expect("headless has a path");
-    headless::save_screenshot(app, path)?;
+    let run = headless::HeadlessRun {
+        frames: options.frames.unwrap_or(120),
+        screenshot: Some(path.clone()),
+        ..default()
+    };
+    run.run(app)?;
     println!("wrote {}", path.display());
     Ok(())
 }
@@ -137,7 +133,7 @@ fn setup(
         Transform::from_xyz(-14.0, 6.0, 16.0).looking_at(Vec3::new(2.0, 0.0, 0.0), Vec3::Y),
     ));
     if let Some(headless) = headless {
-        camera.insert(RenderTarget::Image(headless.0.clone().into()));
+        camera.insert(headless.render_target());
     }
     commands.spawn((
         DirectionalLight {

@@ -2,8 +2,8 @@
 //!
 //! Runs on whatever Vulkan adapter the harness picks: a real GPU if present, Mesa's lavapipe
 //! otherwise (CI). `BEVY_OCEAN_TEST_ADAPTER=<name substring>` forces one. The harness is
-//! `bevy_ocean_dev::harness` (shared with the GPU benchmark); the bake and demo examples test
-//! themselves (`test = true`, Cargo.toml).
+//! `bevy_ocean_dev::harness` (shared with the GPU benchmark); the bake, demo and inspector
+//! examples test themselves (`test = true`, Cargo.toml).
 
 mod bench_report;
 mod brdf;
