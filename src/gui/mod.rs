@@ -72,6 +72,7 @@ impl Plugin for OceanEguiPlugin {
         if !app.is_plugin_added::<EguiPlugin>() {
             app.add_plugins(EguiPlugin::default());
         }
+        order_egui_after_post_processing(app);
         if !app.is_plugin_added::<FrameTimeDiagnosticsPlugin>() {
             app.add_plugins(FrameTimeDiagnosticsPlugin::default());
         }
@@ -90,6 +91,20 @@ impl Plugin for OceanEguiPlugin {
         app.init_resource::<OceanEguiState>()
             .add_systems(Update, toggle_ocean_panel)
             .add_systems(EguiPrimaryContextPass, ocean_panel);
+    }
+}
+
+/// Orders egui's pass after the 3D cameras' post-processing (tonemapping, bloom) in the render
+/// world. bevy_egui 0.40 orders it after `Core3dSystems::EarlyPostProcess` only, so the
+/// post-processing of an HDR camera draws over every egui window; 0.41 and 0.42 order it after
+/// `Core3dSystems::PostProcess` themselves, which this repeats harmlessly. [`OceanEguiPlugin`]
+/// calls it; an app whose egui windows are drawn without the panel may call it too.
+pub fn order_egui_after_post_processing(app: &mut App) {
+    if let Some(render_app) = app.get_sub_app_mut(bevy::render::RenderApp) {
+        render_app.configure_sets(
+            bevy::core_pipeline::Core3d,
+            bevy::core_pipeline::Core3dSystems::PostProcess.before(bevy_egui::render::egui_pass),
+        );
     }
 }
 
