@@ -144,7 +144,7 @@ impl Default for OceanDebugTexture {
 
 impl OceanDebugTexture {
     /// Every range of this type ([`Self::scale`], [`Self::offset`]), for tests and tools.
-    pub const RANGES: [OceanRange; 2] = [ranges::DEBUG_SCALE, ranges::DEBUG_OFFSET];
+    pub const RANGES: &[OceanRange] = &ranges::DEBUG_TEXTURE;
 
     /// Clamps `scale` and `offset` into their ranges, one warning per changed field (`cascade`
     /// and `channel` follow the simulation: the plugin clamps them every frame).
@@ -358,7 +358,7 @@ fn prepare_debug_texture(
     // The outputs exist for the extracted sea's buffers and textures; their fields are that
     // sea's once the plan says so (nonzero revision).
     if !request.enabled
-        || !status.is_some_and(|status| status.sea_revision != 0)
+        || status.is_none_or(|status| status.sea_revision == 0)
         || request.cascade >= images.cascades
     {
         drop_debug_bind_group(&mut commands, existing.as_deref());

@@ -38,7 +38,7 @@ impl Default for OceanWaveQuerySettings {
 
 impl OceanWaveQuerySettings {
     /// Every range of this type, for tests and tools.
-    pub const RANGES: [OceanRange; 2] = [ranges::QUERY_MAX_RESOLUTION, ranges::QUERY_CPU_SHARE];
+    pub const RANGES: &[OceanRange] = &ranges::QUERY;
 
     /// Clamps the fields into their ranges, warning once per changed field.
     pub fn validate(&mut self) -> Vec<OceanWarning> {
@@ -85,13 +85,13 @@ mod tests {
         checks::assert_every_f32_is_ranged(
             "OceanWaveQuerySettings",
             &OceanWaveQuerySettings::default(),
-            &OceanWaveQuerySettings::RANGES,
+            OceanWaveQuerySettings::RANGES,
             &[],
             &[],
         );
         checks::assert_every_range_is_validated(
             "OceanWaveQuerySettings",
-            &OceanWaveQuerySettings::RANGES,
+            OceanWaveQuerySettings::RANGES,
             &[],
             OceanWaveQuerySettings::validate,
         );

@@ -541,40 +541,45 @@ mod tests {
             assert!(!listed[..i].contains(range), "{range:?} is listed twice");
         }
         #[cfg(feature = "egui")]
-        let panel: &[OceanRange] = &crate::gui::OceanEguiState::RANGES;
+        let panel: &[OceanRange] = crate::gui::OceanEguiState::RANGES;
         // Without the feature there is no panel: its list is the table's alone.
         #[cfg(not(feature = "egui"))]
         let panel: &[OceanRange] = &PANEL;
-        let owners: [(&str, &[OceanRange], &[OceanRange]); 7] = [
+        let owners: [(&str, &[OceanRange], &[OceanRange]); 8] = [
             (
                 "OceanSettings",
-                &crate::settings::OceanSettings::RANGES,
+                crate::settings::OceanSettings::RANGES,
                 &SETTINGS,
             ),
             (
                 "OceanMaterial",
-                &crate::material::OceanMaterial::RANGES,
+                crate::material::OceanMaterial::RANGES,
                 &MATERIAL,
             ),
             (
                 "OceanSurface",
-                &crate::surface::OceanSurface::RANGES,
+                crate::surface::OceanSurface::RANGES,
                 &SURFACE,
             ),
             (
                 "OceanQualityController",
-                &crate::quality::OceanQualityController::RANGES,
+                crate::quality::OceanQualityController::RANGES,
                 &QUALITY,
             ),
             (
                 "OceanWaveQuerySettings",
-                &crate::query::OceanWaveQuerySettings::RANGES,
+                crate::query::OceanWaveQuerySettings::RANGES,
                 &QUERY,
             ),
             (
                 "OceanDebugTexture",
-                &crate::debug_texture::OceanDebugTexture::RANGES,
+                crate::debug_texture::OceanDebugTexture::RANGES,
                 &DEBUG_TEXTURE,
+            ),
+            (
+                "OceanStepRepeat",
+                crate::sim::OceanStepRepeat::RANGES,
+                &STEP,
             ),
             ("OceanEguiState", panel, &PANEL),
         ];

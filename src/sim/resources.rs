@@ -7,7 +7,7 @@ use bevy::prelude::*;
 
 use crate::{
     sea::OceanSea,
-    settings::{MAX_CASCADES, ranges},
+    settings::{MAX_CASCADES, OceanRange, ranges},
 };
 
 /// When the GPU simulation runs.
@@ -119,6 +119,9 @@ pub enum OceanPassTiming {
 pub struct OceanStepRepeat(pub u32);
 
 impl OceanStepRepeat {
+    /// Every range of this type ([`ranges::STEP`]), for tests and tools.
+    pub const RANGES: &[OceanRange] = &ranges::STEP;
+
     /// The steps recorded: the value clamped into [`ranges::STEP_REPEAT`].
     pub fn steps(self) -> u32 {
         let range = &ranges::STEP_REPEAT;
