@@ -142,87 +142,75 @@ mod doc_files;
 #[cfg(test)]
 mod tests {
     use std::collections::{BTreeMap, BTreeSet};
+    use std::path::{Path, PathBuf};
 
-    /// The top-level modules each top-level module's code uses (`crate::<module>`), from the
-    /// sources; comments and unit tests (from `#[cfg(test)]` on: they may reach across) do
-    /// not count.
-    fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
-        fn files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
-            for entry in std::fs::read_dir(dir).expect("src is readable") {
-                let path = entry.expect("an entry").path();
-                if path.is_dir() {
-                    files(&path, out);
-                } else if path.extension().is_some_and(|e| e == "rs") {
-                    out.push(path);
-                }
+    /// Every `.rs` file below `dir`.
+    fn files(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("src is readable") {
+            let path = entry.expect("an entry").path();
+            if path.is_dir() {
+                files(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
             }
         }
-        let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-        let mut paths = Vec::new();
-        files(&src, &mut paths);
-        let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-        for path in paths {
-            let relative = path.strip_prefix(&src).expect("under src");
-            let module = relative
-                .components()
-                .next()
-                .and_then(|c| c.as_os_str().to_str())
-                .map(|name| name.trim_end_matches(".rs").to_string())
-                .expect("a module");
-            if module == "lib" {
-                continue;
-            }
-            let code: String = std::fs::read_to_string(&path)
-                .expect("a source file")
-                .lines()
-                .take_while(|line| line.trim() != "#[cfg(test)]")
-                .filter(|line| !line.trim_start().starts_with("//"))
-                .collect::<Vec<_>>()
-                .join("\n");
-            let uses = graph.entry(module.clone()).or_default();
-            let mut rest = code.as_str();
-            while let Some(at) = rest.find("crate::") {
-                rest = &rest[at + "crate::".len()..];
-                let names: Vec<String> = if let Some(group) = rest.strip_prefix('{') {
-                    // `crate::{a::x, b}`: the first segment of each item at depth 0.
-                    let (mut depth, mut items, mut item) = (0, Vec::new(), String::new());
-                    for c in group.chars() {
-                        match c {
-                            '{' => depth += 1,
-                            '}' if depth == 0 => break,
-                            '}' => depth -= 1,
-                            ',' if depth == 0 => items.push(std::mem::take(&mut item)),
-                            _ => {}
-                        }
-                        if depth == 0 && c != ',' {
-                            item.push(c);
-                        }
-                    }
-                    items.push(item);
-                    items
-                } else {
-                    vec![rest.to_string()]
-                };
-                for name in names {
-                    let first: String = name
-                        .trim()
-                        .chars()
-                        .take_while(|c| c.is_alphanumeric() || *c == '_')
-                        .collect();
-                    if !first.is_empty() && first != module && first != "prelude" {
-                        uses.insert(first);
-                    }
-                }
-            }
-        }
-        graph
     }
 
-    /// The data flow of the crate docs: no module depends on itself through others.
-    #[test]
-    fn the_module_graph_has_no_cycle() {
-        let graph = module_graph();
-        assert!(graph.contains_key("sim") && graph.contains_key("surface"));
+    /// A source file's code: comments and unit tests (from `#[cfg(test)]` on: they may reach
+    /// across) left out.
+    fn code_of(path: &Path) -> String {
+        std::fs::read_to_string(path)
+            .expect("a source file")
+            .lines()
+            .take_while(|line| line.trim() != "#[cfg(test)]")
+            .filter(|line| !line.trim_start().starts_with("//"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    /// The first path segment after each `prefix` in `code` (`crate::a::x` and
+    /// `crate::{a::x, b}` give `a` and `b` for the prefix `crate::`).
+    fn first_segments(code: &str, prefix: &str) -> Vec<String> {
+        let mut found = Vec::new();
+        let mut rest = code;
+        while let Some(at) = rest.find(prefix) {
+            rest = &rest[at + prefix.len()..];
+            let names: Vec<String> = if let Some(group) = rest.strip_prefix('{') {
+                // The first segment of each item at depth 0.
+                let (mut depth, mut items, mut item) = (0, Vec::new(), String::new());
+                for c in group.chars() {
+                    match c {
+                        '{' => depth += 1,
+                        '}' if depth == 0 => break,
+                        '}' => depth -= 1,
+                        ',' if depth == 0 => items.push(std::mem::take(&mut item)),
+                        _ => {}
+                    }
+                    if depth == 0 && c != ',' {
+                        item.push(c);
+                    }
+                }
+                items.push(item);
+                items
+            } else {
+                vec![rest.to_string()]
+            };
+            for name in names {
+                let first: String = name
+                    .trim()
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                if !first.is_empty() {
+                    found.push(first);
+                }
+            }
+        }
+        found
+    }
+
+    /// Panics with the cycle if a module of `graph` depends on itself through others.
+    fn assert_acyclic(graph: &BTreeMap<String, BTreeSet<String>>) {
         // Depth-first search; a module on the current path reached again is a cycle.
         fn visit<'a>(
             module: &'a str,
@@ -245,11 +233,111 @@ mod tests {
         }
         let mut done = BTreeSet::new();
         for module in graph.keys() {
-            visit(module, &graph, &mut Vec::new(), &mut done);
+            visit(module, graph, &mut Vec::new(), &mut done);
         }
+    }
+
+    fn src() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+    }
+
+    /// The top-level modules each top-level module's code uses (`crate::<module>`).
+    fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
+        let src = src();
+        let mut paths = Vec::new();
+        files(&src, &mut paths);
+        let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for path in paths {
+            let relative = path.strip_prefix(&src).expect("under src");
+            let module = relative
+                .components()
+                .next()
+                .and_then(|c| c.as_os_str().to_str())
+                .map(|name| name.trim_end_matches(".rs").to_string())
+                .expect("a module");
+            if module == "lib" {
+                continue;
+            }
+            let uses = graph.entry(module.clone()).or_default();
+            for first in first_segments(&code_of(&path), "crate::") {
+                if first != module && first != "prelude" {
+                    uses.insert(first);
+                }
+            }
+        }
+        graph
+    }
+
+    /// The data flow of the crate docs: no module depends on itself through others.
+    #[test]
+    fn the_module_graph_has_no_cycle() {
+        let graph = module_graph();
+        assert!(graph.contains_key("sim") && graph.contains_key("surface"));
+        assert_acyclic(&graph);
         // The arrows the docs draw.
         let uses = |a: &str, b: &str| graph.get(a).is_some_and(|set| set.contains(b));
         assert!(uses("material", "sim") && uses("surface", "material") && uses("sim", "sea"));
         assert!(!uses("sim", "surface") && !uses("sim", "material") && !uses("sea", "sim"));
+    }
+
+    /// The files of `sim/` use each other (`super::<file>`, `crate::sim::<file>`) one way:
+    /// the stages import what came before them, never back.
+    #[test]
+    fn the_simulation_files_import_each_other_without_a_cycle() {
+        let dir = src().join("sim");
+        let stems: BTreeSet<String> = std::fs::read_dir(&dir)
+            .expect("src/sim is readable")
+            .filter_map(|entry| {
+                let path = entry.expect("an entry").path();
+                let stem = path.file_stem()?.to_str()?.to_string();
+                (path.extension().is_some_and(|e| e == "rs") && stem != "mod").then_some(stem)
+            })
+            .collect();
+        assert!(stems.contains("plan") && stems.contains("node") && stems.contains("buffers"));
+        let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for stem in &stems {
+            let code = code_of(&dir.join(format!("{stem}.rs")));
+            let uses = graph.entry(stem.clone()).or_default();
+            for first in first_segments(&code, "super::")
+                .into_iter()
+                .chain(first_segments(&code, "crate::sim::"))
+            {
+                if stems.contains(&first) && &first != stem {
+                    uses.insert(first);
+                }
+            }
+        }
+        assert_acyclic(&graph);
+        let uses = |a: &str, b: &str| graph.get(a).is_some_and(|set| set.contains(b));
+        assert!(uses("node", "plan") && uses("plan", "buffers"));
+        assert!(!uses("buffers", "plan") && !uses("gpu_types", "plan"));
+    }
+
+    /// The step state has one writer, the plan: no other file of the crate takes it mutably.
+    #[test]
+    fn only_the_plan_writes_the_step_state() {
+        let src = src();
+        let mut paths = Vec::new();
+        files(&src, &mut paths);
+        let writers: Vec<String> = paths
+            .iter()
+            .filter(|path| {
+                let code = code_of(path).replace(char::is_whitespace, "");
+                code.contains("ResMut<OceanStepState>")
+                    || code.contains("ResMut<plan::OceanStepState>")
+                    || code.contains("&mutOceanStepState")
+            })
+            .map(|path| {
+                path.strip_prefix(&src)
+                    .expect("under src")
+                    .display()
+                    .to_string()
+            })
+            .collect();
+        assert_eq!(
+            writers,
+            ["sim/plan.rs"],
+            "the files that write the step state"
+        );
     }
 }
