@@ -44,23 +44,12 @@ impl OceanWaveQuerySettings {
     pub fn validate(&mut self) -> Vec<OceanWarning> {
         let mut c = Checker::new("OceanWaveQuerySettings");
         c.clamp(&ranges::QUERY_CPU_SHARE, &mut self.cpu_share);
-        let range = &ranges::QUERY_MAX_RESOLUTION;
-        if self.max_resolution != OWN_SIZE {
-            let fixed = self
-                .max_resolution
-                .clamp(range.min as u32, range.max as u32)
-                .next_power_of_two();
-            if fixed != self.max_resolution {
-                c.warn(
-                    range.field,
-                    format!(
-                        "{} is not a power of two in [{}, {}] (or {OWN_SIZE}); using {fixed}",
-                        self.max_resolution, range.min, range.max
-                    ),
-                );
-                self.max_resolution = fixed;
-            }
-        }
+        c.fix_count(
+            &ranges::QUERY_MAX_RESOLUTION,
+            &mut self.max_resolution,
+            "is not a power of two in",
+            u32::next_power_of_two,
+        );
         c.finish()
     }
 

@@ -87,6 +87,36 @@ impl Checker {
         }
     }
 
+    /// Replaces a whole-number `value` (outside the range's special value) by `fix` of it
+    /// clamped into `range`, warning "`value` `rule` [min, max]; using `fixed`" under the
+    /// range's field name when that changes it. `rule` says what a valid value is (`is outside`,
+    /// `must be even and in`, `is not a power of two in`).
+    pub(crate) fn fix_count(
+        &mut self,
+        range: &OceanRange,
+        value: &mut u32,
+        rule: &str,
+        fix: impl Fn(u32) -> u32,
+    ) {
+        if range.is_special(*value as f32) {
+            return;
+        }
+        let fixed = fix((*value).clamp(range.min as u32, range.max as u32));
+        if fixed != *value {
+            let special = range
+                .special
+                .map_or(String::new(), |(special, ..)| format!(" (or {special})"));
+            self.warn(
+                range.field,
+                format!(
+                    "{value} {rule} [{}, {}]{special}; using {fixed}",
+                    range.min, range.max
+                ),
+            );
+            *value = fixed;
+        }
+    }
+
     /// The warnings, in the order they were found.
     pub(crate) fn finish(self) -> Vec<OceanWarning> {
         self.warnings

@@ -273,6 +273,17 @@ mod tests {
         "trilinear_any_lod",
     ];
 
+    /// Validates a composed probe module with every validation and capability, panicking with
+    /// `what` and the error.
+    fn validate(module: &naga::Module, what: &str) {
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(module)
+        .unwrap_or_else(|e| panic!("{what}: {e:?}"));
+    }
+
     /// Every function of the sampling library composes and validates, also those no pass of the
     /// simulation uses (the surface's vertex stage does), without shader defs.
     #[test]
@@ -304,12 +315,7 @@ mod tests {
                 ..default()
             })
             .unwrap_or_else(|e| panic!("the sampling probe: {e:?}"));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("the sampling probe: {e:?}"));
+        validate(&module, "the sampling probe");
     }
 
     /// The material's `surface.wgsl`, the other user of the sampling library, composes with it
@@ -360,12 +366,7 @@ mod tests {
                 ..default()
             })
             .unwrap_or_else(|e| panic!("the surface probe: {e:?}"));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("the surface probe: {e:?}"));
+        validate(&module, "the surface probe");
     }
 
     /// The shaders that sample the output textures import the library and define none of its

@@ -73,30 +73,18 @@ impl OceanSurface {
     pub fn validate(&mut self) -> Vec<OceanWarning> {
         let mut c = Checker::new("OceanSurface");
         c.clamp(&ranges::BASE_SPACING, &mut self.base_spacing);
-        let range = &ranges::RING_CELLS;
-        let cells = (self.ring_cells.clamp(range.min as u32, range.max as u32) / 2) * 2;
-        if cells != self.ring_cells {
-            c.warn(
-                range.field,
-                format!(
-                    "{} must be even and in [{}, {}]; using {cells}",
-                    self.ring_cells, range.min, range.max
-                ),
-            );
-            self.ring_cells = cells;
-        }
-        let range = &ranges::RING_LEVELS;
-        let levels = self.levels.clamp(range.min as u32, range.max as u32);
-        if levels != self.levels {
-            c.warn(
-                range.field,
-                format!(
-                    "{} is outside [{}, {}]; using {levels}",
-                    self.levels, range.min, range.max
-                ),
-            );
-            self.levels = levels;
-        }
+        c.fix_count(
+            &ranges::RING_CELLS,
+            &mut self.ring_cells,
+            "must be even and in",
+            |cells| cells / 2 * 2,
+        );
+        c.fix_count(
+            &ranges::RING_LEVELS,
+            &mut self.levels,
+            "is outside",
+            |levels| levels,
+        );
         c.finish()
     }
 
