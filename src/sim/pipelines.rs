@@ -273,6 +273,26 @@ mod tests {
         "trilinear_any_lod",
     ];
 
+    /// A composer holding the import libraries `modules` (file name, text), each composed with
+    /// `shader_defs`.
+    fn composer_of(
+        modules: &[(&str, &str)],
+        shader_defs: &HashMap<String, ShaderDefValue>,
+    ) -> Composer {
+        let mut composer = Composer::default();
+        for (file, text) in modules {
+            composer
+                .add_composable_module(ComposableModuleDescriptor {
+                    source: text,
+                    file_path: file,
+                    shader_defs: shader_defs.clone(),
+                    ..default()
+                })
+                .unwrap_or_else(|e| panic!("{file}: {e:?}"));
+        }
+        composer
+    }
+
     /// Validates a composed probe module with every validation and capability, panicking with
     /// `what` and the error.
     fn validate(module: &naga::Module, what: &str) {
@@ -288,14 +308,10 @@ mod tests {
     /// simulation uses (the surface's vertex stage does), without shader defs.
     #[test]
     fn the_sampling_library_composes_and_validates() {
-        let mut composer = Composer::default();
-        composer
-            .add_composable_module(ComposableModuleDescriptor {
-                source: include_str!("sampling.wgsl"),
-                file_path: "sampling.wgsl",
-                ..default()
-            })
-            .expect("sampling.wgsl composes");
+        let mut composer = composer_of(
+            &[("sampling.wgsl", include_str!("sampling.wgsl"))],
+            &HashMap::new(),
+        );
         let probe = format!(
             "#import bevy_ocean::sampling::{{{}}}
             @group(0) @binding(0) var t: texture_2d_array<f32>;
@@ -332,21 +348,14 @@ mod tests {
                 return mat4x4<f32>(vec4(1.0, 0.0, 0.0, 0.0), vec4(0.0, 1.0, 0.0, 0.0),
                     vec4(0.0, 0.0, 1.0, 0.0), vec4(f32(instance_index), 0.0, 0.0, 1.0));
             }";
-        let mut composer = Composer::default();
-        for (file, text) in [
-            ("mesh_functions.wgsl", mesh_functions),
-            ("sampling.wgsl", include_str!("sampling.wgsl")),
-            ("surface.wgsl", include_str!("../material/surface.wgsl")),
-        ] {
-            composer
-                .add_composable_module(ComposableModuleDescriptor {
-                    source: text,
-                    file_path: file,
-                    shader_defs: shader_defs.clone(),
-                    ..default()
-                })
-                .unwrap_or_else(|e| panic!("{file}: {e:?}"));
-        }
+        let mut composer = composer_of(
+            &[
+                ("mesh_functions.wgsl", mesh_functions),
+                ("sampling.wgsl", include_str!("sampling.wgsl")),
+                ("surface.wgsl", include_str!("../material/surface.wgsl")),
+            ],
+            &shader_defs,
+        );
         let probe = "#import bevy_ocean::surface::{place_vertex, sample_surface}
             @vertex
             fn vertex(@builtin(instance_index) i: u32, @location(0) p: vec3<f32>)
@@ -440,17 +449,7 @@ mod tests {
             let n = fft.n;
             for precision in [OceanTexturePrecision::Full, OceanTexturePrecision::Half] {
                 let shader_defs = defs(&fft, precision);
-                let mut composer = Composer::default();
-                for (file, text) in LIBRARIES {
-                    composer
-                        .add_composable_module(ComposableModuleDescriptor {
-                            source: text,
-                            file_path: file,
-                            shader_defs: shader_defs.clone(),
-                            ..default()
-                        })
-                        .unwrap_or_else(|e| panic!("{file}: {e:?}"));
-                }
+                let mut composer = composer_of(&LIBRARIES, &shader_defs);
                 for pass in OceanPass::ALL {
                     let (file, entry) = pass.shader();
                     let module = composer
