@@ -18,8 +18,9 @@ use crate::{
 /// LEADR table assumes the level an 8× anisotropic filter picks).
 pub const ANISOTROPY: u16 = 8;
 
-/// Storage textures one simulation stage binds at most.
-pub const STORAGE_TEXTURES_PER_STAGE: u32 = 3;
+/// Storage textures a device must bind per stage: the FFT's column pass writes two, a mips
+/// dispatch two per level (at least one level).
+pub const STORAGE_TEXTURES_PER_STAGE: u32 = 2;
 /// Storage buffers one simulation stage binds at most.
 pub const STORAGE_BUFFERS_PER_STAGE: u32 = 5;
 
@@ -34,6 +35,11 @@ pub struct OceanDeviceLimits {
     /// software adapter (llvmpipe filters anisotropically sample by sample: minutes per frame
     /// for views toward the horizon).
     pub anisotropy: u16,
+    /// Mip levels one dispatch of the mips pass writes, of both textures of the cascades: every
+    /// level (one dispatch per chain) where the device binds two storage textures per level,
+    /// fewer on a device with fewer storage textures per stage
+    /// ([`crate::sim::mip_levels_per_dispatch`]).
+    pub mip_levels_per_dispatch: u32,
 }
 
 /// What the simulation needs to know of a device, read from wgpu's adapter and limits.
@@ -114,6 +120,9 @@ impl OceanDeviceCapabilities {
         Ok(OceanDeviceLimits {
             max_fft_size: self.max_fft_size()?,
             anisotropy: if self.software { 1 } else { ANISOTROPY },
+            mip_levels_per_dispatch: crate::sim::mip_levels_per_dispatch(
+                self.storage_textures_per_stage,
+            ),
         })
     }
 }
@@ -143,6 +152,8 @@ mod tests {
         let limits = webgpu_defaults().limits().unwrap();
         assert_eq!(limits.max_fft_size, MAX_FFT_SIZE);
         assert_eq!(limits.anisotropy, ANISOTROPY);
+        // Four storage textures: two levels of both textures per mips dispatch.
+        assert_eq!(limits.mip_levels_per_dispatch, 2);
         // 4 cascades of 1024² × 4 packed complex f32 fields: exactly 128 MiB.
         assert_eq!(OceanDeviceCapabilities::fields_bytes(1024), 128 << 20);
     }

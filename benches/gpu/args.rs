@@ -24,11 +24,13 @@ pub(crate) struct Options {
     pub(crate) cufft: Option<PathBuf>,
     /// Re-write the report of this earlier run's CSV (with `--cufft`) instead of running.
     pub(crate) report: Option<PathBuf>,
+    /// `--bytes`: print the byte model's table of the key configurations and exit (no GPU).
+    pub(crate) bytes: bool,
 }
 
 /// The arguments, for the message about an unknown one.
 pub(crate) const USAGE: &str = "expected --quick, --out DIR, --steps N, --only NAMES, \
---repeat K (0: no method 2), --repeat-ms MS, --cufft CUFFT.csv, --report BENCH.csv";
+--repeat K (0: no method 2), --repeat-ms MS, --cufft CUFFT.csv, --report BENCH.csv, --bytes";
 
 /// The options of the process's command line.
 pub(crate) fn parse_args() -> Result<Options, String> {
@@ -48,10 +50,12 @@ pub(crate) fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, S
         repeat_ms: 2.0,
         cufft: None,
         report: None,
+        bytes: false,
     };
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--quick" => options.quick = true,
+            "--bytes" => options.bytes = true,
             // `cargo bench` passes `--bench` to every bench binary.
             "--bench" => {}
             "--out" => {

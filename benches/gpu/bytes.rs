@@ -1,82 +1,88 @@
-//! The byte model: takes a configuration, its frame statistics and the bytes per output texel,
-//! and produces the bytes each pass moves per step and the step's analytic minimum (the model
-//! is in the bench's module docs, `main.rs`).
+//! The byte model in the bench's columns: takes a configuration, its frame statistics, the bytes
+//! per output texel and the device's mip levels per dispatch, and produces the bytes of each
+//! column (first FFT pass, second, assembly, mips, foam) and the step's analytic minimum, from
+//! the crate's model (`OceanStepShape::bytes`, whose docs define it); and `--bytes`, the table of
+//! the key configurations' bytes against their floor and their dispatches (no GPU).
 
-use bevy_ocean::{prelude::OceanSea, settings::OceanFftAlgorithm, sim::OceanFrameStats};
+use std::fmt::Write as _;
+
+use bevy_ocean::{
+    prelude::OceanSea,
+    settings::{OceanFftAlgorithm, OceanFields},
+    sim::{OceanFrameStats, OceanPass, OceanStepShape},
+};
 
 use crate::{PASSES, sweep::Config};
 
-/// Texels of a full mip chain above level 0 of an `n`² texture, in units of texels.
-fn mip_texels(n: u32) -> f64 {
-    let mut texels = 0.0;
-    let mut size = n / 2;
-    while size >= 1 {
-        texels += f64::from(size) * f64::from(size);
-        size /= 2;
-    }
-    texels
-}
+/// The bench's byte columns, in order.
+const COLUMNS: [&[OceanPass]; PASSES] = [
+    &[OceanPass::FftRows, OceanPass::Radix2Evolve],
+    &[OceanPass::FftColumns, OceanPass::Radix2Butterfly],
+    &[OceanPass::Assemble],
+    &[OceanPass::Mips],
+    &[OceanPass::Foam],
+];
 
-/// Bytes each pass moves per step, in the bench's columns (first FFT pass, second, assembly,
-/// mips, foam), and the step's analytic minimum (see the module docs).
+/// Bytes each column moves per step, and the step's analytic minimum.
 pub(crate) fn pass_bytes(
     config: &Config,
     stats: &OceanFrameStats,
     texel_bytes: f64,
+    mip_levels_per_dispatch: u32,
 ) -> ([f64; PASSES], f64) {
-    let n2 = f64::from(config.n) * f64::from(config.n);
-    let c = f64::from(stats.cascades);
-    let f = f64::from(stats.fields);
-    let foam = stats.textures == 3;
-    // The displacement and derivatives textures of every updated cascade.
-    let outputs = 2.0 * texel_bytes * n2 * c;
-    let packed = 8.0 * f * n2 * c;
-    let h0 = 16.0 * n2 * c;
-    let (first, second, assemble) = match config.algorithm {
-        // Rows: h₀ in, the packed fields out; columns: the fields in, the textures out.
-        OceanFftAlgorithm::Stockham => (h0 + packed, packed + outputs, 0.0),
-        // Evolution, 2 log₂N stages each reading and writing every field, then the assembly.
-        OceanFftAlgorithm::Radix2Baseline => (
-            h0 + packed,
-            2.0 * f64::from(config.n.ilog2()) * 2.0 * packed,
-            packed + outputs,
-        ),
-    };
-    // Each level reads the four texels under each of its texels and writes it.
-    let mips = 5.0 * 2.0 * texel_bytes * mip_texels(config.n) * c;
-    let (foam_bytes, foam_minimum) = if foam {
-        let sea = OceanSea::new(&config.settings());
-        let nf = sea.foam_size;
-        let foam_texels = f64::from(nf) * f64::from(nf);
-        // Per cascade, the two levels it is sampled at (at most the foam grid's texels each),
-        // of both textures; the foam state read and written; the foam texture and its mips.
-        let sampled: f64 = (0..sea.cascade_count())
-            .map(|layer| {
-                let lod = sea
-                    .bands
-                    .get(layer as usize)
-                    .map_or(0.0, |band| {
-                        bevy_ocean::foam::foam_lod(sea.first_tile(), nf, band.tile_length, config.n)
-                    })
-                    .floor() as u32;
-                (lod..=lod + 1)
-                    .map(|level| {
-                        let side = f64::from((config.n >> level.min(config.n.ilog2())).max(1));
-                        (side * side).min(foam_texels)
-                    })
-                    .sum::<f64>()
-                    * 2.0
-                    * texel_bytes
-            })
-            .sum();
-        let written = 8.0 * foam_texels + texel_bytes * (foam_texels + 5.0 * mip_texels(nf));
-        (
-            sampled + written,
-            8.0 * foam_texels + texel_bytes * foam_texels * 4.0 / 3.0,
-        )
-    } else {
-        (0.0, 0.0)
-    };
-    let minimum = h0 + outputs * 4.0 / 3.0 + foam_minimum;
-    ([first, second, assemble, mips, foam_bytes], minimum)
+    let sea = OceanSea::new(&config.settings());
+    let bytes = OceanStepShape::of(&sea, mip_levels_per_dispatch).bytes(
+        &sea,
+        stats.cascades,
+        stats.fields,
+        texel_bytes,
+        stats.textures == 3,
+    );
+    let columns = COLUMNS.map(|passes| passes.iter().map(|&pass| bytes.of(pass)).sum());
+    (columns, bytes.minimum)
+}
+
+/// The Markdown table of `--bytes`: for 4×64², 3×256², 4×512² and 4×1024² all + foam with
+/// either FFT, at both precisions, on a device that binds every mip level and on one with
+/// WebGPU's default four storage textures per stage: the step's MB, its floor's, their ratio and
+/// the dispatches.
+pub(crate) fn table() -> String {
+    let mut out = String::from(
+        "| configuration | texel | mip levels per dispatch | step MB | floor MB | step / floor | \
+         analytic minimum MB | dispatches |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (n, cascades) in [(64, 4), (256, 3), (512, 4), (1024, 4)] {
+        for algorithm in [
+            OceanFftAlgorithm::Stockham,
+            OceanFftAlgorithm::Radix2Baseline,
+        ] {
+            let config = Config {
+                n,
+                cascades,
+                fields: OceanFields::All,
+                algorithm,
+                cascades_per_frame: 0,
+                quality: None,
+                step_timing_only: false,
+            };
+            let sea = OceanSea::new(&config.settings());
+            for (texel, texel_bytes) in [("rgba16f", 8.0), ("rgba32f", 16.0)] {
+                for levels in [10, 2] {
+                    let shape = OceanStepShape::of(&sea, levels);
+                    let bytes = shape.bytes(&sea, cascades as u32, 4, texel_bytes, true);
+                    let _ = writeln!(
+                        out,
+                        "| {} | {texel} | {levels} | {:.2} | {:.2} | {:.2} | {:.2} | {} |",
+                        config.name(),
+                        bytes.total() / 1e6,
+                        bytes.floor / 1e6,
+                        bytes.total() / bytes.floor,
+                        bytes.minimum / 1e6,
+                        shape.dispatch_count(true),
+                    );
+                }
+            }
+        }
+    }
+    out
 }

@@ -2,7 +2,9 @@
 //!
 //! `cargo bench --bench gpu [-- --quick] [--out DIR] [--steps N] [--only NAME,NAME] [--repeat K]
 //! [--repeat-ms MS] [--cufft CUFFT.csv]`, or `-- --report BENCH.csv [--cufft CUFFT.csv]` to
-//! re-write an earlier run's report (merging a cuFFT CSV) without a GPU.
+//! re-write an earlier run's report (merging a cuFFT CSV) without a GPU, or `-- --bytes` to print
+//! the byte model's table (each key configuration's bytes against its floor, and its dispatches)
+//! without a GPU.
 //!
 //! Runs the simulation headless (the GPU test harness's app: `bevy_ocean_dev::harness`) over FFT
 //! sizes N, cascade counts, the field sets of [`OceanFields`] (height; + slopes; + choppy
@@ -58,19 +60,8 @@
 //! writes the files. The Markdown report and the cuFFT merge are `bevy_ocean_dev::bench_report`
 //! (tested without a GPU in `tests/gpu/bench_report.rs`).
 //!
-//! Byte model (`bytes.rs`), per updated cascade, N² texels, F packed fields, B bytes per output
-//! texel (16 for Rgba32Float), two output textures (displacement, derivatives):
-//! - `fft_rows`: reads h₀ (16 B per bin), writes F × 8 B; `fft_columns`: reads F × 8 B, writes
-//!   2 × B (it assembles the textures);
-//! - radix-2 baseline: evolution as `fft_rows`; each of the 2 log₂N stages reads and writes
-//!   F × 8 B (the butterfly table is not counted); then `assemble` reads F × 8 B, writes 2 × B;
-//! - `mips`: per level ℓ ≥ 1, reads the 4 texels of level ℓ − 1 and writes one, 2 × B each;
-//! - `foam` (once per step, N_f² foam texels): per cascade the two mip levels it is sampled at
-//!   (at most N_f² texels each) of both textures, the foam state read and written (4 + 4 B), the
-//!   foam texture (B) and its mips;
-//! - analytic minimum of a step: read h₀ once, write the outputs with their mip chains once
-//!   (2 × B × 4/3), the foam state's read and write and the foam texture with its mips: what any
-//!   implementation must move.
+//! Byte model: the crate's (`OceanStepShape::bytes`, `src/sim/cost.rs`, which defines it and
+//! its floor), in the bench's columns (`bytes.rs`).
 //!
 //! `--quick` (a few minutes on lavapipe): N ∈ {64, 128}, 1 and 4 cascades, 30 timed steps.
 
@@ -136,6 +127,10 @@ fn main() -> ExitCode {
     }
     if let Some(path) = &options.report {
         return output::rewrite_report(path, &options);
+    }
+    if options.bytes {
+        print!("{}", bytes::table());
+        return ExitCode::SUCCESS;
     }
     let adapter = chosen_adapter();
     let (warm_up, steps) = if options.quick { (5, 30) } else { (50, 500) };

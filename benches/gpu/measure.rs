@@ -389,7 +389,11 @@ pub(crate) fn run_config(
     );
     let errors = field_errors(&OceanSea::new(&settings), &readback, reference);
     let dispersion = dispersion.unwrap_or_else(|| dispersion_errors(app, &settings));
-    let (bytes, minimum_bytes) = pass_bytes(config, &stats, texel_bytes);
+    let mip_levels = app
+        .render_world()
+        .resource::<bevy_ocean::device::OceanDeviceLimits>()
+        .mip_levels_per_dispatch;
+    let (bytes, minimum_bytes) = pass_bytes(config, &stats, texel_bytes, mip_levels);
     let hs_error = (errors.hs_gpu - errors.hs_continuous).abs() / errors.hs_continuous;
     let mss_error = (errors.mss_gpu - errors.mss_continuous).abs() / errors.mss_continuous;
     Row {

@@ -550,6 +550,7 @@ mod tests {
         let limits = OceanDeviceLimits {
             max_fft_size: 256,
             anisotropy: 1,
+            mip_levels_per_dispatch: 10,
         };
         let (sea, warnings) = OceanSea::derive(&settings, Some(&limits));
         let fields: Vec<&str> = warnings.iter().map(|w| w.field.as_str()).collect();

@@ -24,8 +24,9 @@ use super::{
     bindings::OceanBinding,
     buffers::OceanBuffers,
     extract::ExtractedOcean,
-    gpu_types::{GpuMipGroup, MIP_LEVELS_PER_DISPATCH},
+    gpu_types::GpuMipGroup,
     images::OceanImages,
+    mips::{FOAM_TAIL_SLOT, OceanMipGroup, mip_groups},
     pass::OceanPass,
     pipelines::OceanPipelines,
 };
@@ -59,12 +60,13 @@ fn remove_bind_groups(commands: &mut Commands) {
     commands.remove_resource::<OceanGpuOutputs>();
 }
 
-/// The bind groups of one group of mip levels of one texture.
-pub struct OceanMipGroup {
-    /// Its level below the group as the source, the group's levels as targets.
+/// One dispatch of the mips pass: its levels and its bind group.
+pub struct OceanMipDispatch {
+    /// The level below its first as the source, its levels as targets, of both textures (or
+    /// the foam's one).
     pub bind_group: BindGroup,
-    /// Texels per side of the group's first level.
-    pub size: u32,
+    /// Its levels ([`mip_groups`]).
+    pub group: OceanMipGroup,
 }
 
 /// Bind groups of the simulation passes.
@@ -78,11 +80,11 @@ pub struct OceanBindGroups {
     pub assemble: BindGroup,
     /// Foam.
     pub foam: BindGroup,
-    /// The mip levels ≥ 1 in groups of [`MIP_LEVELS_PER_DISPATCH`], in order, of the
-    /// displacement and the derivatives textures.
-    pub mips: Vec<[OceanMipGroup; 2]>,
-    /// The foam texture's mip groups, in order.
-    pub foam_mips: Vec<OceanMipGroup>,
+    /// The dispatches of the displacement and derivatives textures' mip levels ≥ 1, in order
+    /// (one where the device binds every level).
+    pub mips: Vec<OceanMipDispatch>,
+    /// The foam texture's mip dispatches, in order.
+    pub foam_mips: Vec<OceanMipDispatch>,
     /// Baseline FFT: `[to_scratch, to_fields]`, (source `fields`, target scratch) and (source
     /// scratch, target `fields`).
     pub radix2: Option<[BindGroup; 2]>,
@@ -99,7 +101,7 @@ impl OceanBindGroups {
 /// What the bind groups bind: they are rebuilt only when one of these changes.
 #[derive(Clone, Debug, PartialEq)]
 struct BindGroupKey {
-    buffers: [BufferId; 7],
+    buffers: [BufferId; 8],
     textures: [TextureId; 3],
     radix2: Option<[BufferId; 3]>,
 }
@@ -163,6 +165,7 @@ pub fn prepare_ocean_bind_groups(
             buffers.twiddles.id(),
             buffers.fields.id(),
             buffers.foam_state.id(),
+            buffers.mip_tail.id(),
         ],
         textures: textures.map(|t| t.texture.id()),
         radix2: buffers
@@ -265,7 +268,7 @@ fn create_bind_groups(
         },
     );
 
-    // Bound where a group at the end of the chain has fewer than three levels; never written.
+    // Bound where a dispatch writes fewer levels than the layout binds; never written.
     let unused = device
         .create_texture(&TextureDescriptor {
             label: Some("ocean_mips_unused_level"),
@@ -286,52 +289,85 @@ fn create_bind_groups(
             dimension: Some(TextureViewDimension::D2Array),
             ..default()
         });
-    let mip_groups = |texture: &GpuImage, single_layer: bool| -> Vec<OceanMipGroup> {
-        let levels = texture.texture_descriptor.mip_level_count;
-        let width = texture.texture_descriptor.size.width;
-        let mut groups = Vec::new();
-        let mut first = 1;
-        while first < levels {
-            let count = (levels - first).min(MIP_LEVELS_PER_DISPATCH);
-            let size = (width >> first).max(1);
-            let mut group_uniform = UniformBuffer::from(GpuMipGroup {
-                levels: count,
-                size,
-                single_layer: u32::from(single_layer),
-            });
-            group_uniform.set_label(Some("ocean_mip_group"));
-            group_uniform.write_buffer(device, queue);
-            let group_binding = group_uniform.binding().expect("just written");
-            let source = mip_view(texture, first - 1);
-            let targets: Vec<Option<TextureView>> = (0..MIP_LEVELS_PER_DISPATCH)
-                .map(|i| (i < count).then(|| mip_view(texture, first + i)))
-                .collect();
-            let target = |i: usize| targets[i].as_ref().unwrap_or(&unused);
-            let bind_group = bind(
-                device,
-                cache,
-                pipelines,
-                OceanPass::Mips,
-                |binding| match binding {
-                    OceanBinding::MipSource => BindingResource::TextureView(&source),
-                    OceanBinding::MipLevelA => BindingResource::TextureView(target(0)),
-                    OceanBinding::MipLevelB => BindingResource::TextureView(target(1)),
-                    OceanBinding::MipLevelC => BindingResource::TextureView(target(2)),
-                    OceanBinding::MipGroup => group_binding.clone(),
-                    other => resolved(other),
-                },
-            );
-            groups.push(OceanMipGroup { bind_group, size });
-            first += count;
-        }
-        groups
+    let per_dispatch = pipelines.mip_levels();
+    // The dispatches of the chains of `set` (one texture, or two of the same size), from the
+    // plan of `mips.rs`.
+    let mip_dispatches = |set: &[&GpuImage], tail_slot: u32| -> Vec<OceanMipDispatch> {
+        let width = set[0].texture_descriptor.size.width;
+        mip_groups(width, per_dispatch)
+            .into_iter()
+            .map(|group| {
+                let mut group_uniform = UniformBuffer::from(GpuMipGroup {
+                    levels: group.count,
+                    size: group.source_size,
+                    single_layer: u32::from(set.len() == 1),
+                    textures: set.len() as u32,
+                    tail_slot,
+                });
+                group_uniform.set_label(Some("ocean_mip_group"));
+                group_uniform.write_buffer(device, queue);
+                let group_binding = group_uniform.binding().expect("just written");
+                // A single texture reads its level as both sources (two sampled bindings of one
+                // view) and writes only texture A's levels.
+                let sources: Vec<TextureView> = set
+                    .iter()
+                    .map(|texture| mip_view(texture, group.first - 1))
+                    .collect();
+                let targets: Vec<Vec<Option<TextureView>>> = set
+                    .iter()
+                    .map(|texture| {
+                        (0..per_dispatch)
+                            .map(|j| (j < group.count).then(|| mip_view(texture, group.first + j)))
+                            .collect()
+                    })
+                    .collect();
+                let target = |t: usize, j: usize| {
+                    targets
+                        .get(t)
+                        .and_then(|levels| levels[j].as_ref())
+                        .unwrap_or(&unused)
+                };
+                let mut entries = vec![
+                    BindGroupEntry {
+                        binding: OceanBinding::MipSourceA.index(),
+                        resource: BindingResource::TextureView(&sources[0]),
+                    },
+                    BindGroupEntry {
+                        binding: OceanBinding::MipSourceB.index(),
+                        resource: BindingResource::TextureView(sources.last().expect("a texture")),
+                    },
+                    BindGroupEntry {
+                        binding: OceanBinding::MipTail.index(),
+                        resource: buffers.mip_tail.as_entire_binding(),
+                    },
+                    BindGroupEntry {
+                        binding: OceanBinding::Frame.index(),
+                        resource: resolved(OceanBinding::Frame),
+                    },
+                    BindGroupEntry {
+                        binding: OceanBinding::MipGroup.index(),
+                        resource: group_binding,
+                    },
+                ];
+                for t in 0..2 {
+                    for j in 0..per_dispatch {
+                        entries.push(BindGroupEntry {
+                            binding: OceanBinding::mip_level(t, j),
+                            resource: BindingResource::TextureView(target(t as usize, j as usize)),
+                        });
+                    }
+                }
+                let bind_group = device.create_bind_group(
+                    OceanPass::Mips.label(),
+                    &cache.get_bind_group_layout(pipelines.layout(OceanPass::Mips)),
+                    &entries,
+                );
+                OceanMipDispatch { bind_group, group }
+            })
+            .collect()
     };
-    let mips = mip_groups(textures[0], false)
-        .into_iter()
-        .zip(mip_groups(textures[1], false))
-        .map(|(a, b)| [a, b])
-        .collect();
-    let foam_mips = mip_groups(textures[2], true);
+    let mips = mip_dispatches(&textures[..2], 0);
+    let foam_mips = mip_dispatches(&textures[2..], FOAM_TAIL_SLOT);
     let radix2 = buffers.radix2.as_ref().and_then(|radix2| {
         let stages = radix2.stages.binding()?;
         let group = |source: &'_ bevy::render::render_resource::Buffer,

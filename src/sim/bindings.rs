@@ -18,7 +18,10 @@ use bevy::{
     shader::ShaderDefVal,
 };
 
-use super::gpu_types::{GpuMipGroup, GpuOceanFrame, GpuOceanSpectrumParams, GpuRadixStage};
+use super::{
+    gpu_types::{GpuMipGroup, GpuOceanFrame, GpuOceanSpectrumParams, GpuRadixStage},
+    mips::MAX_MIP_LEVELS,
+};
 
 /// A resource the simulation binds, by its index in bind group 0.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -44,28 +47,31 @@ pub enum OceanBinding {
     Derivatives = 8,
     /// Mip 0 of the foam texture (storage).
     Foam = 9,
-    /// The level a mip dispatch reads (sampled).
-    MipSource = 10,
-    /// The first level a mip dispatch writes.
-    MipLevelA = 11,
-    /// The second.
-    MipLevelB = 12,
-    /// The third.
-    MipLevelC = 13,
+    /// The level a mips dispatch reads of its first texture (sampled).
+    MipSourceA = 10,
+    /// The level a mips dispatch reads of its second texture (sampled).
+    MipSourceB = 11,
+    /// The mips pass's continuation: a counter per layer and the blocks' top texels
+    /// (`mips.rs`).
+    MipTail = 12,
     /// `MipGroup` uniform.
-    MipGroup = 14,
+    MipGroup = 13,
     /// The baseline FFT's butterfly table.
-    Radix2Butterflies = 15,
+    Radix2Butterflies = 14,
     /// The buffer a baseline FFT stage reads.
-    Radix2Source = 16,
+    Radix2Source = 15,
     /// The buffer a baseline FFT stage writes.
-    Radix2Target = 17,
+    Radix2Target = 16,
     /// `RadixStage` uniform (dynamic offset).
-    Radix2Stage = 18,
+    Radix2Stage = 17,
     /// Every mip of the displacement texture (sampled by the foam pass).
-    SampledDisplacement = 19,
+    SampledDisplacement = 18,
     /// Every mip of the derivatives texture (sampled by the foam pass).
-    SampledDerivatives = 20,
+    SampledDerivatives = 19,
+    /// The levels a mips dispatch writes (storage): a block of 2 × [`MAX_MIP_LEVELS`] indices
+    /// from this one, level j of texture t at [`OceanBinding::mip_level`]`(t, j)`; a pass binds
+    /// the first [`crate::device::OceanDeviceLimits::mip_levels_per_dispatch`] of each texture.
+    MipLevels = 20,
 }
 
 impl OceanBinding {
@@ -81,10 +87,9 @@ impl OceanBinding {
         Self::Displacement,
         Self::Derivatives,
         Self::Foam,
-        Self::MipSource,
-        Self::MipLevelA,
-        Self::MipLevelB,
-        Self::MipLevelC,
+        Self::MipSourceA,
+        Self::MipSourceB,
+        Self::MipTail,
         Self::MipGroup,
         Self::Radix2Butterflies,
         Self::Radix2Source,
@@ -92,6 +97,7 @@ impl OceanBinding {
         Self::Radix2Stage,
         Self::SampledDisplacement,
         Self::SampledDerivatives,
+        Self::MipLevels,
     ];
 
     /// Its index in bind group 0.
@@ -112,10 +118,9 @@ impl OceanBinding {
             Self::Displacement => "BINDING_DISPLACEMENT",
             Self::Derivatives => "BINDING_DERIVATIVES",
             Self::Foam => "BINDING_FOAM",
-            Self::MipSource => "BINDING_MIP_SOURCE",
-            Self::MipLevelA => "BINDING_MIP_LEVEL_A",
-            Self::MipLevelB => "BINDING_MIP_LEVEL_B",
-            Self::MipLevelC => "BINDING_MIP_LEVEL_C",
+            Self::MipSourceA => "BINDING_MIP_SOURCE_A",
+            Self::MipSourceB => "BINDING_MIP_SOURCE_B",
+            Self::MipTail => "BINDING_MIP_TAIL",
             Self::MipGroup => "BINDING_MIP_GROUP",
             Self::Radix2Butterflies => "BINDING_RADIX2_BUTTERFLIES",
             Self::Radix2Source => "BINDING_RADIX2_SOURCE",
@@ -123,6 +128,7 @@ impl OceanBinding {
             Self::Radix2Stage => "BINDING_RADIX2_STAGE",
             Self::SampledDisplacement => "BINDING_SAMPLED_DISPLACEMENT",
             Self::SampledDerivatives => "BINDING_SAMPLED_DERIVATIVES",
+            Self::MipLevels => "BINDING_MIP_LEVELS",
         }
     }
 
@@ -139,42 +145,69 @@ impl OceanBinding {
             | Self::Twiddles
             | Self::Radix2Butterflies
             | Self::Radix2Source => storage_buffer_read_only_sized(false, None),
-            Self::H0 | Self::Fields | Self::FoamState | Self::Radix2Target => {
+            Self::H0 | Self::Fields | Self::FoamState | Self::Radix2Target | Self::MipTail => {
                 storage_buffer_sized(false, None)
             }
-            Self::Displacement
-            | Self::Derivatives
-            | Self::Foam
-            | Self::MipLevelA
-            | Self::MipLevelB
-            | Self::MipLevelC => storage_texture,
-            Self::MipSource | Self::SampledDisplacement | Self::SampledDerivatives => {
+            Self::Displacement | Self::Derivatives | Self::Foam | Self::MipLevels => {
+                storage_texture
+            }
+            Self::MipSourceA
+            | Self::MipSourceB
+            | Self::SampledDisplacement
+            | Self::SampledDerivatives => {
                 texture_2d_array(TextureSampleType::Float { filterable: false })
             }
         }
     }
 
-    /// The layout of a pass that binds `bindings`, for textures of `format`.
+    /// Index of level j (0-based within a dispatch) of texture t (0 or 1) of a mips dispatch,
+    /// in the [`Self::MipLevels`] block.
+    pub const fn mip_level(texture: u32, j: u32) -> u32 {
+        Self::MipLevels.index() + texture * MAX_MIP_LEVELS + j
+    }
+
+    /// The binding indices `binding` stands for: its own, or for [`Self::MipLevels`] the first
+    /// `mip_levels` of each texture's block.
+    pub fn indices(self, mip_levels: u32) -> Vec<u32> {
+        match self {
+            Self::MipLevels => (0..2)
+                .flat_map(|t| (0..mip_levels).map(move |j| Self::mip_level(t, j)))
+                .collect(),
+            other => vec![other.index()],
+        }
+    }
+
+    /// The layout of a pass that binds `bindings`, for textures of `format`, with
+    /// `mip_levels` levels per texture in a mips dispatch.
     pub fn layout(
         label: &'static str,
         bindings: &[Self],
         format: TextureFormat,
+        mip_levels: u32,
     ) -> BindGroupLayoutDescriptor {
         let entries: Vec<BindGroupLayoutEntry> = bindings
             .iter()
-            .map(|b| {
-                b.layout_entry(format)
-                    .build(b.index(), ShaderStages::COMPUTE)
+            .flat_map(|b| {
+                b.indices(mip_levels)
+                    .into_iter()
+                    .map(|index| b.layout_entry(format).build(index, ShaderStages::COMPUTE))
             })
             .collect();
         BindGroupLayoutDescriptor::new(label, &entries)
     }
 
-    /// The shader defs of every binding index.
+    /// The shader defs of every binding index (`BINDING_MIP_A_j`, `BINDING_MIP_B_j` for the
+    /// mips dispatch's levels).
     pub fn shader_defs() -> impl Iterator<Item = ShaderDefVal> {
+        let levels = (0..MAX_MIP_LEVELS).flat_map(|j| {
+            ["A", "B"].into_iter().zip(0..).map(move |(name, t)| {
+                ShaderDefVal::UInt(format!("BINDING_MIP_{name}_{j}"), Self::mip_level(t, j))
+            })
+        });
         Self::ALL
             .into_iter()
             .map(|b| ShaderDefVal::UInt(b.def_name().into(), b.index()))
+            .chain(levels)
     }
 }
 
@@ -191,5 +224,11 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), OceanBinding::ALL.len());
+        // The mip levels' block is last: no binding follows it.
+        let block: Vec<u32> = OceanBinding::MipLevels.indices(MAX_MIP_LEVELS);
+        assert_eq!(block.len() as u32, 2 * MAX_MIP_LEVELS);
+        assert_eq!(block[0], OceanBinding::MipLevels.index());
+        assert!(block.windows(2).all(|w| w[1] == w[0] + 1));
+        assert_eq!(OceanBinding::MipLevels.indices(2), [20, 21, 30, 31]);
     }
 }

@@ -18,18 +18,16 @@
 @group(0) @binding(#{BINDING_DISPLACEMENT}) var displacement: texture_storage_2d_array<rgba32float, write>;
 @group(0) @binding(#{BINDING_DERIVATIVES}) var derivatives: texture_storage_2d_array<rgba32float, write>;
 @group(0) @binding(#{BINDING_FOAM}) var foam: texture_storage_2d_array<rgba32float, write>;
-@group(0) @binding(#{BINDING_MIP_LEVEL_A}) var mip_level_a: texture_storage_2d_array<rgba32float, write>;
-@group(0) @binding(#{BINDING_MIP_LEVEL_B}) var mip_level_b: texture_storage_2d_array<rgba32float, write>;
-@group(0) @binding(#{BINDING_MIP_LEVEL_C}) var mip_level_c: texture_storage_2d_array<rgba32float, write>;
 #else
 @group(0) @binding(#{BINDING_DISPLACEMENT}) var displacement: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(#{BINDING_DERIVATIVES}) var derivatives: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(#{BINDING_FOAM}) var foam: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(#{BINDING_MIP_LEVEL_A}) var mip_level_a: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(#{BINDING_MIP_LEVEL_B}) var mip_level_b: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(#{BINDING_MIP_LEVEL_C}) var mip_level_c: texture_storage_2d_array<rgba16float, write>;
 #endif
-@group(0) @binding(#{BINDING_MIP_SOURCE}) var mip_source: texture_2d_array<f32>;
+// A mips dispatch: the level below its first of both textures and its continuation (the
+// levels it writes are declared in mips.wgsl, which alone binds them).
+@group(0) @binding(#{BINDING_MIP_SOURCE_A}) var mip_source_a: texture_2d_array<f32>;
+@group(0) @binding(#{BINDING_MIP_SOURCE_B}) var mip_source_b: texture_2d_array<f32>;
+@group(0) @binding(#{BINDING_MIP_TAIL}) var<storage, read_write> mip_tail: array<atomic<u32>>;
 // Every mip of the displacement and derivatives textures, for the foam pass.
 @group(0) @binding(#{BINDING_SAMPLED_DISPLACEMENT}) var sampled_displacement: texture_2d_array<f32>;
 @group(0) @binding(#{BINDING_SAMPLED_DERIVATIVES}) var sampled_derivatives: texture_2d_array<f32>;

@@ -68,6 +68,9 @@ pub struct OceanBuffers {
     pub fields: Buffer,
     /// Foam coverage, f32 per foam texel.
     pub foam_state: Buffer,
+    /// The mips pass's continuation: a counter per slot (zero between dispatches: the last
+    /// workgroup resets it), then each block's top texel, u32 ([`super::mips::MIP_TAIL_WORDS`]).
+    pub mip_tail: Buffer,
     /// Buffers of the baseline radix-2 FFT, only while it is selected.
     pub radix2: Option<Radix2Buffers>,
     last_params: Option<GpuOceanSpectrumParams>,
@@ -168,6 +171,12 @@ impl OceanBuffers {
             fields: storage(device, "ocean_fields", texels * 4 * 8),
             // Zeroed by wgpu: a new ocean starts without foam.
             foam_state: storage(device, "ocean_foam_state", foam_texels * 4),
+            // Zeroed by wgpu: every counter starts at zero.
+            mip_tail: storage(
+                device,
+                "ocean_mip_tail",
+                u64::from(super::mips::MIP_TAIL_WORDS) * 4,
+            ),
             radix2: None,
             last_params: None,
             last_frequency_inputs: None,

@@ -18,11 +18,8 @@ use crate::{
     },
 };
 
-/// Edge of the 2D workgroups of the per-texel passes (initial spectrum, assembly, mips).
+/// Edge of the 2D workgroups of the per-texel passes (initial spectrum, assembly, foam).
 pub const TEXEL_WORKGROUP_SIZE: u32 = 8;
-
-/// Mip levels one mips dispatch writes.
-pub const MIP_LEVELS_PER_DISPATCH: u32 = 3;
 
 /// One cascade as the shaders see it (`OceanCascade` in `types.wgsl`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
@@ -205,15 +202,22 @@ pub struct GpuOceanFrame {
     pub foam_gain: f32,
 }
 
-/// One dispatch of the mips pass (`MipGroup` in `mips.wgsl`).
+/// One dispatch of the mips pass (`MipGroup` in `mips.wgsl`; [`super::mips::OceanMipGroup`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct GpuMipGroup {
-    /// Levels written, 1 to [`MIP_LEVELS_PER_DISPATCH`].
+    /// Levels written, 1 to the device's
+    /// [`crate::device::OceanDeviceLimits::mip_levels_per_dispatch`].
     pub levels: u32,
-    /// Texels per side of the first level written.
+    /// Texels per side of the source level (the one below the first written).
     pub size: u32,
     /// 1 for a single-layer texture (the foam): layer 0 only; 0 for the cascades' layers.
     pub single_layer: u32,
+    /// Textures of the dispatch: 2 (displacement and derivatives, workgroup z = 2 × slot +
+    /// texture) or 1 (the foam).
+    pub textures: u32,
+    /// The continuation slot of texture 0 of layer 0 (`mips.rs`): 0 for the cascades,
+    /// [`super::mips::FOAM_TAIL_SLOT`] for the foam.
+    pub tail_slot: u32,
 }
 
 /// One stage of the baseline radix-2 FFT (`RadixStage` in `fft_radix2.wgsl`).

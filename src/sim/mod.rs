@@ -10,11 +10,17 @@
 //! 1. `initial_spectrum.wgsl`: h₀(k⃗) of every bin, only when a setting it depends on changes;
 //! 2. `fft.wgsl`, `fft_rows`: the evolved spectrum with exact phases, packed into four complex
 //!    fields and transformed along x, one workgroup per row (evolution fused into the load);
-//! 3. `fft.wgsl`, `fft_columns`: the transform along z, one workgroup per column;
-//! 4. `assemble.wgsl`: the displacement and derivatives textures;
-//! 5. `mips.wgsl`: three mip levels of one texture per dispatch;
-//! 6. `foam.wgsl`: the Jacobian of the summed cascades on the foam grid over the first tile,
-//!    the foam update ([`crate::foam`] is its CPU mirror), and the foam's mips.
+//! 3. `fft.wgsl`, `fft_columns`: the transform along z, one workgroup per column, writing the
+//!    displacement and derivatives textures' level 0 (`assemble.wgsl` does that for the radix-2
+//!    baseline);
+//! 4. `mips.wgsl`: the mip chains of both textures of every updated cascade, in one dispatch
+//!    where the device binds every level (a single-pass downsampler, `mips.rs`);
+//! 5. `foam.wgsl`: the Jacobian of the summed cascades on the foam grid over the first tile,
+//!    the foam update ([`crate::foam`] is its CPU mirror), and the foam's mips (`mips.wgsl`).
+//!
+//! A step of the Stockham FFT with foam is five dispatches, each depending on the one before
+//! ([`OceanStepShape::dispatches`]); its bytes against their floor are [`OceanStepShape::bytes`]
+//! (`cost.rs`).
 //!
 //! Shared WGSL lives in import libraries: `types.wgsl` (structs, constants), `bindings.wgsl`
 //! (every resource at its index of the binding map, `bindings.rs`), `spectrum.wgsl`,
@@ -39,9 +45,11 @@ mod bind_groups;
 mod bindings;
 mod buffers;
 mod clock;
+mod cost;
 mod extract;
 mod gpu_types;
 mod images;
+mod mips;
 mod node;
 mod pass;
 mod pipelines;
@@ -64,8 +72,10 @@ use bevy::{
 
 pub use bind_groups::OceanGpuOutputs;
 pub use clock::{OceanClock, OceanClockSource, advance_ocean_clock};
+pub use cost::OceanStepBytes;
 pub use images::{OceanImages, OceanTexturePrecision};
-pub use pass::{OceanPass, STEP_SPAN, STEP_SPAN_PATH};
+pub use mips::{MAX_MIP_LEVELS, MIP_BLOCK, OceanMipGroup, mip_groups, mip_levels_per_dispatch};
+pub use pass::{OceanPass, OceanStepShape, STEP_SPAN, STEP_SPAN_PATH};
 pub use resources::{
     ALL_CASCADES, OceanDemand, OceanFrameStats, OceanPassTiming, OceanSimulationStatus,
     OceanStepRepeat, OceanUpdatePolicy,

@@ -233,13 +233,12 @@ fn record_step(
     }
     stage(OceanPass::Mips, &mut |pass| {
         pass.set_pipeline(pipelines.mips);
-        // Group-major: the two textures' dispatches of one group do not depend on each other.
-        for group in &bind_groups.mips {
-            for texture in group {
-                let groups = texture.size.div_ceil(TEXEL_WORKGROUP_SIZE);
-                pass.set_bind_group(0, &texture.bind_group, &[]);
-                pass.dispatch_workgroups(groups, groups, updated);
-            }
+        // Both textures of every updated cascade per dispatch (workgroup z = 2 × slot +
+        // texture); one dispatch for the whole chain where the device binds every level.
+        for dispatch in &bind_groups.mips {
+            let groups = dispatch.group.workgroups();
+            pass.set_bind_group(0, &dispatch.bind_group, &[]);
+            pass.dispatch_workgroups(groups, groups, 2 * updated);
         }
     });
     if plan.write_foam {
@@ -250,9 +249,9 @@ fn record_step(
             pass.set_bind_group(0, &bind_groups.foam, &[]);
             pass.dispatch_workgroups(groups, groups, 1);
             pass.set_pipeline(pipelines.mips);
-            for group in &bind_groups.foam_mips {
-                let groups = group.size.div_ceil(TEXEL_WORKGROUP_SIZE);
-                pass.set_bind_group(0, &group.bind_group, &[]);
+            for dispatch in &bind_groups.foam_mips {
+                let groups = dispatch.group.workgroups();
+                pass.set_bind_group(0, &dispatch.bind_group, &[]);
                 pass.dispatch_workgroups(groups, groups, 1);
             }
         });

@@ -1,7 +1,7 @@
 //! The simulation's passes by name: [`OceanPass`] names every pipeline label, compute pass,
 //! diagnostic span, benchmark row and test that refers to a pass, and what each binds.
 
-use super::bindings::OceanBinding;
+use super::{bindings::OceanBinding, mips::mip_groups};
 use crate::settings::OceanFftAlgorithm;
 
 /// One pass of the simulation (a compute pipeline, and the compute pass that runs it).
@@ -111,7 +111,7 @@ impl OceanPass {
                 Derivatives,
             ],
             Self::Assemble => &[Frame, Fields, Displacement, Derivatives],
-            Self::Mips => &[MipSource, MipLevelA, MipLevelB, MipLevelC, Frame, MipGroup],
+            Self::Mips => &[MipSourceA, MipSourceB, MipTail, Frame, MipGroup, MipLevels],
             Self::Foam => &[
                 Params,
                 Frame,
@@ -165,6 +165,59 @@ impl OceanPass {
     }
 }
 
+/// What a step's dispatches depend on besides its plan: the FFT, the sizes and the device.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OceanStepShape {
+    /// The FFT algorithm.
+    pub algorithm: OceanFftAlgorithm,
+    /// FFT size N.
+    pub fft_size: u32,
+    /// Foam texels per side.
+    pub foam_size: u32,
+    /// Levels one mips dispatch writes on the device
+    /// ([`crate::device::OceanDeviceLimits::mip_levels_per_dispatch`]).
+    pub mip_levels_per_dispatch: u32,
+}
+
+impl OceanStepShape {
+    /// The dispatches one step of the updated cascades records, per pass in order (the initial
+    /// spectrum aside), with the foam pass when `write_foam`. A dispatch covers every updated
+    /// cascade (workgroup z indexes them), so the count does not grow with the cascades. Each
+    /// depends on the one before:
+    /// - the Stockham FFT's rows and columns (the transpose between them is the dependency),
+    ///   the columns writing the textures' level 0;
+    /// - the mips, reading level 0 (one dispatch for the chains of both textures where the
+    ///   device binds every level, else one per [`Self::mip_levels_per_dispatch`] levels);
+    /// - the foam, sampling every cascade at its foam texel's level, then its own chain.
+    ///
+    /// The bind groups are built from the same plan ([`mip_groups`]) and the pass system
+    /// counts what it records in [`super::OceanFrameStats::dispatches`]; a GPU test checks
+    /// that the two agree.
+    pub fn dispatches(&self, write_foam: bool) -> Vec<(OceanPass, u32)> {
+        let count = |size| mip_groups(size, self.mip_levels_per_dispatch).len() as u32;
+        let mut dispatches = match self.algorithm {
+            OceanFftAlgorithm::Stockham => {
+                vec![(OceanPass::FftRows, 1), (OceanPass::FftColumns, 1)]
+            }
+            OceanFftAlgorithm::Radix2Baseline => vec![
+                (OceanPass::Radix2Evolve, 1),
+                (OceanPass::Radix2Butterfly, 2 * self.fft_size.ilog2()),
+                (OceanPass::Assemble, 1),
+            ],
+        };
+        dispatches.push((OceanPass::Mips, count(self.fft_size)));
+        if write_foam {
+            dispatches.push((OceanPass::Foam, 1 + count(self.foam_size)));
+        }
+        dispatches
+    }
+
+    /// The dispatches of one step in all ([`Self::dispatches`]).
+    pub fn dispatch_count(&self, write_foam: bool) -> u32 {
+        self.dispatches(write_foam).iter().map(|(_, n)| n).sum()
+    }
+}
+
 /// Name of the span that times the whole step (timestamps on the command encoder).
 pub const STEP_SPAN: &str = "ocean";
 
@@ -185,5 +238,46 @@ mod tests {
             assert!(pass.shader().0.ends_with(".wgsl"));
         }
         assert_eq!(OceanPass::from_name("nothing"), None);
+    }
+
+    /// The dispatch count per step of each key configuration, pinned: a change that adds a
+    /// dependent dispatch fails here.
+    #[test]
+    fn a_step_dispatches_what_is_pinned_here() {
+        let shape = |algorithm, fft_size, foam_size, mip_levels_per_dispatch| OceanStepShape {
+            algorithm,
+            fft_size,
+            foam_size,
+            mip_levels_per_dispatch,
+        };
+        let stockham = OceanFftAlgorithm::Stockham;
+        // A device that binds every level (20 storage textures or more): rows, columns, the
+        // mips of both textures, the foam and the foam's mips.
+        for (n, foam) in [(64, 256), (256, 256), (512, 512), (1024, 1024)] {
+            let full = shape(stockham, n, foam, 10);
+            assert_eq!(full.dispatch_count(true), 5, "{n}² all + foam");
+            assert_eq!(full.dispatch_count(false), 3, "{n}² without foam");
+            assert_eq!(
+                full.dispatches(true),
+                [
+                    (OceanPass::FftRows, 1),
+                    (OceanPass::FftColumns, 1),
+                    (OceanPass::Mips, 1),
+                    (OceanPass::Foam, 2),
+                ]
+            );
+        }
+        // WebGPU's default limits (4 storage textures: two levels per dispatch).
+        assert_eq!(
+            shape(stockham, 512, 512, 2).dispatch_count(true),
+            2 + 5 + 1 + 5
+        );
+        assert_eq!(
+            shape(stockham, 64, 256, 2).dispatch_count(true),
+            2 + 3 + 1 + 4
+        );
+        // The radix-2 baseline: evolution, 2 log₂N stages, assembly, then the same mips.
+        let radix2 = shape(OceanFftAlgorithm::Radix2Baseline, 512, 512, 10);
+        assert_eq!(radix2.dispatch_count(true), 1 + 18 + 1 + 1 + 2);
     }
 }

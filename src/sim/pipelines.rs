@@ -17,7 +17,7 @@ use bevy::{
 
 use super::{
     bindings::OceanBinding, extract::ExtractedOcean, gpu_types, images::OceanTexturePrecision,
-    pass::OceanPass,
+    mips, pass::OceanPass,
 };
 use crate::{
     fft::OceanFftKernel,
@@ -45,6 +45,9 @@ pub struct OceanPipelines {
     precision: OceanTexturePrecision,
     /// The device's `max_compute_workgroup_storage_size`, bytes (the FFT kernel's layout).
     workgroup_storage: u32,
+    /// Levels one mips dispatch writes on this device
+    /// ([`crate::device::OceanDeviceLimits::mip_levels_per_dispatch`]).
+    mip_levels: u32,
 }
 
 impl OceanPipelines {
@@ -56,6 +59,11 @@ impl OceanPipelines {
             .find(|(p, _)| *p == pass)
             .expect("every pass has a layout")
             .1
+    }
+
+    /// Levels one mips dispatch writes (the mips layout binds that many per texture).
+    pub fn mip_levels(&self) -> u32 {
+        self.mip_levels
     }
 
     fn shader(&self, file: &str) -> &Handle<Shader> {
@@ -75,13 +83,16 @@ impl FromWorld for OceanPipelines {
             .resource::<RenderDevice>()
             .limits()
             .max_compute_workgroup_storage_size;
+        let mip_levels = world
+            .resource::<crate::device::OceanDeviceLimits>()
+            .mip_levels_per_dispatch;
         let format = precision.format();
         let layouts = OceanPass::ALL
             .into_iter()
             .map(|pass| {
                 (
                     pass,
-                    OceanBinding::layout(pass.label(), pass.bindings(), format),
+                    OceanBinding::layout(pass.label(), pass.bindings(), format, mip_levels),
                 )
             })
             .collect();
@@ -107,15 +118,18 @@ impl FromWorld for OceanPipelines {
             shaders,
             precision,
             workgroup_storage,
+            mip_levels,
         }
     }
 }
 
 /// The shader defs of the simulation passes for the FFT kernel `fft` (its size N, field count
-/// and layout on the device): every constant is defined once in Rust and handed to WGSL here.
+/// and layout on the device) and `mip_levels` levels per mips dispatch: every constant is
+/// defined once in Rust and handed to WGSL here.
 pub fn simulation_shader_defs(
     fft: &OceanFftKernel,
     precision: OceanTexturePrecision,
+    mip_levels: u32,
 ) -> Vec<ShaderDefVal> {
     let n = fft.n;
     let mut defs = vec![
@@ -138,6 +152,11 @@ pub fn simulation_shader_defs(
             gpu_types::TEXEL_WORKGROUP_SIZE,
         ),
         ShaderDefVal::UInt("SECOND_UNIFORM_SALT".into(), SECOND_UNIFORM_SALT),
+        ShaderDefVal::UInt("MIP_TILE".into(), mips::MIP_TILE),
+        ShaderDefVal::UInt("MIP_LEVELS_PER_BLOCK".into(), mips::MIP_LEVELS_PER_BLOCK),
+        ShaderDefVal::UInt("MIP_TAIL_SLOTS".into(), mips::MIP_TAIL_SLOTS),
+        ShaderDefVal::UInt("MIP_TAIL_TEXELS".into(), mips::MIP_TAIL_TEXELS),
+        ShaderDefVal::UInt("MIP_LEVELS_PER_DISPATCH".into(), mip_levels),
     ];
     let mut span = 1;
     for (stage, &radix) in fft.radices.iter().enumerate() {
@@ -165,6 +184,7 @@ impl SpecializedComputePipeline for OceanPipelines {
             shader_defs: simulation_shader_defs(
                 &OceanFftKernel::new(key.fft_size, key.fields, self.workgroup_storage),
                 self.precision,
+                self.mip_levels,
             ),
             entry_point: Some(entry_point.into()),
             // Every pass writes its workgroup memory before reading it.
@@ -429,14 +449,15 @@ mod tests {
     fn defs(
         fft: &OceanFftKernel,
         precision: OceanTexturePrecision,
+        mip_levels: u32,
     ) -> HashMap<String, ShaderDefValue> {
-        def_values(simulation_shader_defs(fft, precision))
+        def_values(simulation_shader_defs(fft, precision, mip_levels))
     }
 
     /// Every pass's WGSL composes with its libraries and validates with naga, for every FFT
-    /// size, field count and workgroup-memory layout and both precisions, and declares its
-    /// bindings at the binding map's indices: a shader error fails here in seconds, without a
-    /// GPU.
+    /// size, field count and workgroup-memory layout, both precisions and the mips pass's
+    /// levels per dispatch, and declares its bindings at the binding map's indices: a shader
+    /// error fails here in seconds, without a GPU.
     #[test]
     fn every_pass_composes_and_validates_with_naga() {
         let layouts = FFT_SIZES.into_iter().flat_map(|n| {
@@ -447,8 +468,11 @@ mod tests {
         });
         for fft in layouts {
             let n = fft.n;
-            for precision in [OceanTexturePrecision::Full, OceanTexturePrecision::Half] {
-                let shader_defs = defs(&fft, precision);
+            let variants = [OceanTexturePrecision::Full, OceanTexturePrecision::Half]
+                .into_iter()
+                .flat_map(|precision| [1, 2, 6, mips::MAX_MIP_LEVELS].map(|m| (precision, m)));
+            for (precision, mip_levels) in variants {
+                let shader_defs = defs(&fft, precision, mip_levels);
                 let mut composer = composer_of(&LIBRARIES, &shader_defs);
                 for pass in OceanPass::ALL {
                     let (file, entry) = pass.shader();
@@ -484,7 +508,9 @@ mod tests {
                         }
                         assert_eq!(binding.group, 0, "{file}");
                         assert!(
-                            pass.bindings().iter().any(|b| b.index() == binding.binding),
+                            pass.bindings()
+                                .iter()
+                                .any(|b| b.indices(mip_levels).contains(&binding.binding)),
                             "{:?} uses binding {} ({:?}), not in its layout {:?}",
                             pass,
                             binding.binding,

@@ -92,12 +92,16 @@ struct OceanFrame {
 
 // One dispatch of the mips pass (`GpuMipGroup`).
 struct MipGroup {
-    // levels written: 1..3
+    // levels written: 1..MIP_LEVELS_PER_DISPATCH
     levels: u32,
-    // texels per side of the first level written
+    // texels per side of the source level (the one below the first written)
     size: u32,
     // 1: a single-layer texture (the foam), layer 0 only; 0: the updated cascades' layers
     single_layer: u32,
+    // 2: displacement and derivatives (workgroup z = 2 × slot + texture); 1: the foam
+    textures: u32,
+    // the continuation slot of texture 0, layer 0
+    tail_slot: u32,
 }
 
 // One entry of the baseline FFT's butterfly table (src/fft.rs `butterfly_table`).

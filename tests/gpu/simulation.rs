@@ -296,38 +296,78 @@ fn exact_time_after_thirty_days_and_one_loop_period() {
     );
 }
 
+/// Every level of every chain is the box filter of the level below, at 64² (one workgroup per
+/// layer writes the whole chain) and at 256² (16 workgroups per layer, the last of which
+/// writes levels 7 and 8 from the others' top texels), and with two levels per dispatch (a
+/// device with WebGPU's default four storage textures per stage: dependent dispatches); and a
+/// step records the dispatches the step's shape says (one for the chains of both textures on
+/// a device that binds every level).
 #[test]
 fn mips_are_box_filtered_levels() {
-    let settings = test_settings();
-    let mut app = ocean_app(settings, Duration::from_secs_f64(1.0 / 60.0));
-    app.step(3);
-    let images = app.app.world().resource::<OceanImages>().clone();
-    for handle in [&images.displacement, &images.derivatives, &images.foam] {
-        let mut previous = app.read_texture_mip(handle, 0);
-        for mip in 1..=6 {
-            let level = app.read_texture_mip(handle, mip);
-            assert_eq!(level.width, 64 >> mip);
-            for layer in 0..level.layers {
-                for y in 0..level.height {
-                    for x in 0..level.width {
-                        for c in 0..4 {
-                            let mean = 0.25
-                                * (previous.get(2 * x, 2 * y, layer, c)
-                                    + previous.get(2 * x + 1, 2 * y, layer, c)
-                                    + previous.get(2 * x, 2 * y + 1, layer, c)
-                                    + previous.get(2 * x + 1, 2 * y + 1, layer, c));
-                            let got = level.get(x, y, layer, c);
-                            // One f16 rounding of the mean.
-                            assert!(
-                                (got - mean).abs() <= 1e-3 * mean.abs().max(1e-2),
-                                "mip {mip} ({x}, {y}, {layer}) channel {c}: {got} vs {mean}"
-                            );
+    use bevy_ocean::{device::OceanDeviceLimits, sim::OceanStepShape};
+    for (n, levels_per_dispatch) in [(64, None), (256, None), (256, Some(2))] {
+        let settings = OceanSettings {
+            fft_size: n,
+            ..test_settings()
+        };
+        let mut app = GpuApp::with_options(GpuAppOptions::default(), |app| {
+            app.insert_resource(settings).add_plugins(OceanPlugin);
+        });
+        // Before the first frame: the pipelines and bind groups follow the render world's
+        // limits from their creation on.
+        if let Some(levels) = levels_per_dispatch {
+            app.render_world_mut()
+                .resource_mut::<OceanDeviceLimits>()
+                .mip_levels_per_dispatch = levels;
+        }
+        wait_for_simulation(&mut app);
+        app.step(3);
+        let images = app.app.world().resource::<OceanImages>().clone();
+        for handle in [&images.displacement, &images.derivatives, &images.foam] {
+            let mut previous = app.read_texture_mip(handle, 0);
+            let levels = previous.width.ilog2();
+            for mip in 1..=levels {
+                let level = app.read_texture_mip(handle, mip);
+                assert_eq!(level.width, previous.width / 2);
+                for layer in 0..level.layers {
+                    for y in 0..level.height {
+                        for x in 0..level.width {
+                            for c in 0..4 {
+                                let mean = 0.25
+                                    * (previous.get(2 * x, 2 * y, layer, c)
+                                        + previous.get(2 * x + 1, 2 * y, layer, c)
+                                        + previous.get(2 * x, 2 * y + 1, layer, c)
+                                        + previous.get(2 * x + 1, 2 * y + 1, layer, c));
+                                let got = level.get(x, y, layer, c);
+                                // One f16 rounding of the mean, and the f16 roundings of the
+                                // level below it (each level is filtered from the unrounded
+                                // one below).
+                                assert!(
+                                    (got - mean).abs() <= 1e-3 * mean.abs().max(1e-2),
+                                    "N = {n}, mip {mip} ({x}, {y}, {layer}) channel {c}: \
+                                     {got} vs {mean}"
+                                );
+                            }
                         }
                     }
                 }
+                previous = level;
             }
-            previous = level;
         }
+        let sea = app.app.world().resource::<OceanSea>().clone();
+        let limits = *app.render_world().resource::<OceanDeviceLimits>();
+        let shape = OceanStepShape {
+            algorithm: sea.settings.fft_algorithm,
+            fft_size: sea.fft_size(),
+            foam_size: sea.foam_size,
+            mip_levels_per_dispatch: limits.mip_levels_per_dispatch,
+        };
+        let stats = *app.render_world().resource::<OceanFrameStats>();
+        assert_eq!(stats.dispatches, shape.dispatch_count(true), "N = {n}");
+        println!(
+            "N = {n}: {} dispatches per step, {} mip levels per dispatch",
+            stats.dispatches, limits.mip_levels_per_dispatch
+        );
     }
 }
 
