@@ -19,9 +19,12 @@
 //! Frame f is the sea at exactly `start + f·dt` (any `dt` up to an hour: the bake sets the
 //! clock itself, it does not go through Bevy's virtual clock and its 250 ms cap). The ocean
 //! repeats exactly after the loop period T (`loop_period`, default 1000 s): `frames × dt = T`
-//! gives maps that loop seamlessly. Foam has a memory: the bake first runs the frames before
-//! `start` on the same time grid for five foam decay times, so frame 0 shows settled foam and
-//! a looping bake's foam loops too.
+//! gives maps that loop seamlessly. Foam has a memory: the bake first settles it for five foam
+//! decay times before `start` (`--settle SECONDS` sets the time, 0 skips it) on whole multiples
+//! of `dt`, in steps of up to a second and then, for the last decay time, half a second
+//! (`bevy_ocean::foam::settling_times`: the foam this leaves is that of steps of 0.1 s within
+//! 5 %, tested), and for a looping bake its last five decay times step by step on its own grid,
+//! so frame 0 shows settled foam and the foam loops too. Long work prints its progress.
 
 use std::{path::PathBuf, process::ExitCode};
 
@@ -40,16 +43,24 @@ use exr::prelude::{
 use serde::Serialize;
 
 const USAGE: &str = "usage: bake --settings FILE.ron --frames F --dt SECONDS --out DIR \
-[--start SECONDS] [--seed S]";
+[--start SECONDS] [--seed S] [--settle SECONDS (default: five foam decay times; 0: none)]";
 
 /// Frames the simulation may take to load its shaders before the bake gives up.
 const MAX_WARM_UP_FRAMES: u32 = 600;
 /// Largest time step, s.
 const MAX_DT: f64 = 3600.0;
-/// Foam settles for this many decay times before frame 0.
+/// Foam settles for this many decay times before frame 0 by default (e⁻⁵: under 1 % of the
+/// foam before the settling is left).
 const FOAM_SETTLING_DECAYS: f64 = 5.0;
-/// At most this many frames are run before frame 0 to settle the foam.
-const MAX_SETTLING_FRAMES: u32 = 4000;
+/// The last this many decay times of the settling of a looping bake run on the bake's own time
+/// grid: its frame 0 then has the foam history its next loop's frame 0 has, within e⁻⁵.
+const LOOP_SETTLING_DECAYS: f64 = 5.0;
+/// At most this many steps are run before frame 0 to settle the foam.
+const MAX_SETTLING_STEPS: u32 = 4000;
+/// Longest settling, s.
+const MAX_SETTLE: f64 = 86_400.0;
+/// Wall time between progress lines on long work, s.
+const PROGRESS_SECONDS: f64 = 5.0;
 
 /// The command line.
 #[derive(Debug)]
@@ -66,11 +77,14 @@ pub struct Args {
     pub out: PathBuf,
     /// Seed overriding the settings file's.
     pub seed: Option<u32>,
+    /// Simulated seconds the foam settles before frame 0 (`None`: five foam decay times).
+    pub settle: Option<f64>,
 }
 
 /// Parses the arguments after the program name; the error is one line.
 pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Args, String> {
     let (mut settings, mut frames, mut dt, mut out, mut seed) = (None, None, None, None, None);
+    let mut settle = None;
     let mut start = 0.0;
     while let Some(flag) = args.next() {
         let mut value = |name: &str| {
@@ -115,6 +129,17 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Args, String
                         .map_err(|_| format!("--seed {text}: not a 32-bit unsigned integer"))?,
                 );
             }
+            "--settle" => {
+                let text = value("--settle")?;
+                settle = Some(
+                    text.parse::<f64>()
+                        .ok()
+                        .filter(|v| v.is_finite() && (0.0..=MAX_SETTLE).contains(v))
+                        .ok_or_else(|| {
+                            format!("--settle {text}: must be in [0, {MAX_SETTLE}] seconds")
+                        })?,
+                );
+            }
             "--help" | "-h" => return Err(USAGE.into()),
             other => return Err(format!("unknown argument {other}; {USAGE}")),
         }
@@ -126,6 +151,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Args, String
         start,
         out: out.ok_or_else(|| format!("--out is required; {USAGE}"))?,
         seed,
+        settle,
     })
 }
 
@@ -201,6 +227,67 @@ fn main() -> ExitCode {
     }
 }
 
+/// The simulated times of the steps that settle the foam before frame 0, ascending, each on the
+/// bake's grid `start − j·dt` (so the sea's phases are the bake's): for `--settle` seconds
+/// (default [`FOAM_SETTLING_DECAYS`] decay times), coarse first
+/// ([`bevy_ocean::foam::settling_times`]: steps of up to a second, then up to half a second for
+/// the last decay time). A looping bake (`frames × dt` a whole number of loop periods) runs its
+/// last [`LOOP_SETTLING_DECAYS`] decay times on the grid itself, step by step as its frames, so
+/// that its frame 0 has the foam history its next loop's frame 0 has. `decay_rate` is ζ (1/s);
+/// none without decay (the foam would never settle) or with `--settle 0`.
+pub fn settling_times(args: &Args, decay_rate: f64, loop_period: f64) -> Vec<f64> {
+    if decay_rate <= 0.0 || !decay_rate.is_finite() {
+        return Vec::new();
+    }
+    let settle = args
+        .settle
+        .unwrap_or(FOAM_SETTLING_DECAYS / decay_rate)
+        .min(MAX_SETTLE);
+    let loops = f64::from(args.frames) * args.dt / loop_period;
+    let looping = loops >= 1.0 - 1e-9 && (loops - loops.round()).abs() < 1e-9;
+    let exact = if looping {
+        settle.min(LOOP_SETTLING_DECAYS / decay_rate)
+    } else {
+        0.0
+    };
+    let steps = (exact / args.dt - 1e-9).ceil().max(0.0) as u32;
+    let mut times = bevy_ocean::foam::settling_times(
+        args.start - f64::from(steps) * args.dt,
+        args.dt,
+        settle - exact,
+        decay_rate,
+    );
+    times.extend(
+        (1..=steps)
+            .rev()
+            .map(|j| args.start - f64::from(j) * args.dt),
+    );
+    // The cap keeps the steps nearest frame 0.
+    let skip = times.len().saturating_sub(MAX_SETTLING_STEPS as usize);
+    times.split_off(skip)
+}
+
+/// Progress lines on stderr for long work: one at most every [`PROGRESS_SECONDS`] of wall time,
+/// none for work that ends sooner.
+struct Progress {
+    last: std::time::Instant,
+}
+
+impl Progress {
+    fn new() -> Self {
+        Self {
+            last: std::time::Instant::now(),
+        }
+    }
+
+    fn report(&mut self, line: impl FnOnce() -> String) {
+        if self.last.elapsed().as_secs_f64() >= PROGRESS_SECONDS {
+            eprintln!("bake: {}", line());
+            self.last = std::time::Instant::now();
+        }
+    }
+}
+
 /// Steps the app once with the sea at exactly `time` (s), `delta` after the previous frame.
 fn step_to(app: &mut App, time: f64, delta: f64) {
     let mut clock = app.world_mut().resource_mut::<OceanClock>();
@@ -232,22 +319,28 @@ pub fn bake(args: &Args) -> Result<(), String> {
     let sea = app.world().resource::<OceanSea>().clone();
     let n = sea.fft_size();
 
-    // Foam settles on the bake's own time grid, so a looping bake's foam loops too.
-    let decay = f64::from(sea.settings.foam.decay);
-    let settling = if sea.settings.foam.enabled && decay > 0.0 {
-        ((FOAM_SETTLING_DECAYS / decay / args.dt).ceil() as u32).min(MAX_SETTLING_FRAMES)
+    let settling = if sea.settings.foam.enabled {
+        settling_times(args, f64::from(sea.settings.foam.decay), sea.loop_period())
     } else {
-        0
+        Vec::new()
     };
-    for k in (1..=settling).rev() {
-        step_to(&mut app, args.start - f64::from(k) * args.dt, args.dt);
+    let mut progress = Progress::new();
+    let mut previous = settling
+        .first()
+        .map_or(args.start - args.dt, |t| t - args.dt);
+    for (k, &time) in settling.iter().enumerate() {
+        step_to(&mut app, time, time - previous);
+        previous = time;
+        progress.report(|| format!("settling the foam: step {} of {}", k + 1, settling.len()));
     }
 
     let bands = &sea.bands;
     let mut frames = Vec::new();
     for frame in 0..args.frames {
         let time = args.start + f64::from(frame) * args.dt;
-        step_to(&mut app, time, args.dt);
+        step_to(&mut app, time, time - previous);
+        previous = time;
+        progress.report(|| format!("frame {} of {}", frame + 1, args.frames));
         let images = app.world().resource::<OceanImages>().clone();
         let render_world = app.sub_app(RenderApp).world();
         let displacement = read_texture(render_world, &images.displacement, 0)?;
@@ -540,6 +633,11 @@ mod tests {
                 &["--seed", "-3"],
                 "--seed -3: not a 32-bit unsigned integer",
             ),
+            (
+                &["--settle", "-1"],
+                "--settle -1: must be in [0, 86400] seconds",
+            ),
+            (&["--settle", "nan"], "--settle nan: must be in"),
             (&["--bogus"], "unknown argument --bogus"),
             (&["--out"], "--out needs a value"),
         ] {
@@ -577,6 +675,62 @@ mod tests {
         ])
         .unwrap();
         assert_eq!((parsed.dt, parsed.start), (3600.0, -12.5));
+    }
+
+    fn settle_args(frames: u32, dt: f64, settle: Option<f64>) -> Args {
+        Args {
+            settings: "sea.ron".into(),
+            frames,
+            dt,
+            start: 3.0,
+            out: "out".into(),
+            seed: None,
+            settle,
+        }
+    }
+
+    /// Every settling step lies on the bake's grid, ascending, before frame 0; a bake that does
+    /// not loop settles on coarse steps (65 instead of 250 at dt = 0.2 s and a 10 s decay time),
+    /// a looping one on its own grid for its last five decay times; `--settle 0` and a foam
+    /// without decay settle nothing.
+    #[test]
+    fn the_foam_settles_on_coarse_steps_of_the_bakes_grid() {
+        let on_grid = |args: &Args, times: &[f64]| {
+            for pair in times.windows(2) {
+                assert!(pair[1] > pair[0]);
+            }
+            for &t in times {
+                let j = (args.start - t) / args.dt;
+                assert!((j - j.round()).abs() < 1e-6 && j >= 1.0 - 1e-9, "{t}");
+            }
+        };
+        let zeta = 0.1;
+        // 3 frames: no loop of 1000 s.
+        let short = settle_args(3, 0.2, None);
+        let times = settling_times(&short, zeta, 1000.0);
+        on_grid(&short, &times);
+        assert_eq!(times.len(), 40 + 25);
+        assert!(
+            (times[0] - (short.start - 50.0)).abs() < 1e-9,
+            "{}",
+            times[0]
+        );
+        // 5000 frames of 0.2 s: one loop of 1000 s.
+        let looping = settle_args(5000, 0.2, None);
+        let times = settling_times(&looping, zeta, 1000.0);
+        on_grid(&looping, &times);
+        assert_eq!(times.len(), 250);
+        assert!((times[249] - (looping.start - 0.2)).abs() < 1e-9);
+        // A longer settling: coarse steps first, then the loop's five decay times on its grid.
+        let longer = settle_args(5000, 0.2, Some(200.0));
+        let times = settling_times(&longer, zeta, 1000.0);
+        on_grid(&longer, &times);
+        assert_eq!(times.len(), 140 + 25 + 250);
+        assert!(settling_times(&settle_args(3, 0.2, Some(0.0)), zeta, 1000.0).is_empty());
+        assert!(settling_times(&short, 0.0, 1000.0).is_empty());
+        // Steps longer than a second: every grid step.
+        let coarse = settle_args(3, 5.0, None);
+        assert_eq!(settling_times(&coarse, zeta, 1000.0).len(), 10);
     }
 
     /// A small sea, baked into a fresh folder; returns the folder and the manifest.

@@ -107,6 +107,41 @@ impl OceanFoamStep {
     }
 }
 
+/// Longest foam step, s, whose foam has the statistics of a frame-rate simulation's: the
+/// forcing max(0, T − J) at a texel changes within a short wave's period, and one step holds its
+/// sample for the whole step. Measured on the CPU mirror, default sea, foam settled for five
+/// decay times (`src/reference/whitecaps.rs`): steps of 0.5 s leave the mean coverage ×0.995
+/// and the whitecap fraction ×1.03 of 0.1 s steps; steps of 1 s ×0.94 and ×1.65.
+pub const FINE_FOAM_STEP: f64 = 0.5;
+/// Longest step of a settling's early part, s: what it leaves is down to e^{−1} (the fine
+/// part's [`FINE_SETTLING_DECAYS`]) by the time the settling ends.
+pub const COARSE_FOAM_STEP: f64 = 1.0;
+/// Foam decay times at the end of a settling stepped at most [`FINE_FOAM_STEP`] apart.
+pub const FINE_SETTLING_DECAYS: f64 = 1.0;
+
+/// The times of the steps that settle the foam for `settle` seconds before `end` at decay rate
+/// `decay_rate` (ζ, 1/s), ascending, on the grid `end − j·dt` (j ≥ 1, whole): steps of at most
+/// [`COARSE_FOAM_STEP`], then for the last [`FINE_SETTLING_DECAYS`] decay times steps of at most
+/// [`FINE_FOAM_STEP`] (each a whole number of `dt`, at least one). Empty without decay (the
+/// foam would never settle) or for `settle` ≤ 0. At the default decay (ζ = 0.1/s) and
+/// dt = 0.2 s, five decay times take 65 steps instead of 250, and leave the foam's coverage and
+/// whitecap fraction within a few per cent of steps of dt (tested on the mirror).
+pub fn settling_times(end: f64, dt: f64, settle: f64, decay_rate: f64) -> Vec<f64> {
+    if !(decay_rate > 0.0 && decay_rate.is_finite() && settle > 0.0 && dt > 0.0) {
+        return Vec::new();
+    }
+    let steps = |seconds: f64| (seconds / dt - 1e-9).ceil().max(0.0) as u64;
+    let stride = |longest: f64| ((longest / dt + 1e-9).floor() as u64).max(1) as usize;
+    let total = steps(settle);
+    let fine = steps(settle.min(FINE_SETTLING_DECAYS / decay_rate)).min(total);
+    let mut grid: Vec<u64> = (fine + 1..=total)
+        .rev()
+        .step_by(stride(COARSE_FOAM_STEP))
+        .collect();
+    grid.extend((1..=fine).rev().step_by(stride(FINE_FOAM_STEP)));
+    grid.iter().map(|&j| end - j as f64 * dt).collect()
+}
+
 /// The box mip chain of a periodic N×N field of `C` channels: level l is N/2^l per side, each
 /// texel the mean of the 2×2 below it (as `mips.wgsl` builds them).
 #[derive(Clone, Debug)]
@@ -324,6 +359,39 @@ pub fn whitecap_fraction(coverage: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_settling_steps_coarse_then_fine_on_the_grid() {
+        let (end, dt, zeta) = (3.0, 0.2, 0.1);
+        let times = settling_times(end, dt, 50.0, zeta);
+        // 40 s of 1 s steps, then 10 s of 0.4 s steps.
+        assert_eq!(times.len(), 40 + 25);
+        assert!((times[0] - (end - 50.0)).abs() < 1e-9);
+        for pair in times.windows(2) {
+            let step = pair[1] - pair[0];
+            // A step belongs to the part it starts in.
+            let fine = pair[0] > end - 10.0 - 1e-9;
+            let longest = if fine {
+                FINE_FOAM_STEP
+            } else {
+                COARSE_FOAM_STEP
+            };
+            assert!(
+                step > 0.0 && step <= longest + 1e-9,
+                "{step} at {}",
+                pair[1]
+            );
+        }
+        for &t in &times {
+            let j = (end - t) / dt;
+            assert!((j - j.round()).abs() < 1e-6 && j > 0.5, "{t}");
+        }
+        // Steps longer than the limits: every grid step.
+        assert_eq!(settling_times(end, 5.0, 50.0, zeta).len(), 10);
+        assert!(settling_times(end, dt, 0.0, zeta).is_empty());
+        assert!(settling_times(end, dt, 50.0, 0.0).is_empty());
+        assert!(settling_times(end, dt, 50.0, f64::NAN).is_empty());
+    }
+
     use super::*;
 
     #[test]

@@ -226,3 +226,94 @@ fn the_derived_jacobian_deviation_is_the_mirrors() {
         );
     }
 }
+
+/// The foam a settling leaves: the default sea's foam stepped through `times` and then to
+/// `end`, its mean coverage and whitecap fraction.
+fn settled_through(sea: &crate::sea::OceanSea, times: &[f64], end: f64) -> (f64, f64) {
+    let mut foam = ReferenceFoam::new(sea);
+    let mut previous = times[0] - (times[1] - times[0]);
+    for &t in times.iter().chain([&end]) {
+        foam.step(t, t - previous);
+        previous = t;
+    }
+    (
+        foam.coverage.iter().sum::<f64>() / foam.coverage.len() as f64,
+        crate::foam::whitecap_fraction(&foam.coverage),
+    )
+}
+
+/// The default sea's foam settled for five decay times through the step times `times_of(end)`
+/// before `end`: mean coverage and whitecap fraction, averaged over three end times; and the
+/// same for steps of 0.1 s, the reference.
+fn settled_against_fine(times_of: &dyn Fn(f64, f64, f64) -> Vec<f64>) -> ((f64, f64), (f64, f64)) {
+    let sea = crate::sea::OceanSea::default();
+    let zeta = f64::from(sea.settings.foam.decay);
+    let settle = 5.0 / zeta;
+    let ends = [40.0, 55.0, 70.0];
+    let mean = |times: &dyn Fn(f64) -> Vec<f64>| {
+        let (mut coverage, mut whitecaps) = (0.0, 0.0);
+        for end in ends {
+            let (c, w) = settled_through(&sea, &times(end), end);
+            coverage += c / ends.len() as f64;
+            whitecaps += w / ends.len() as f64;
+        }
+        (coverage, whitecaps)
+    };
+    (
+        mean(&|end| uniform_steps(end, settle, 0.1)),
+        mean(&|end| times_of(end, settle, zeta)),
+    )
+}
+
+/// Steps of `step` seconds for `settle` seconds before `end`.
+fn uniform_steps(end: f64, settle: f64, step: f64) -> Vec<f64> {
+    let count = (settle / step).round() as u32;
+    (0..count)
+        .map(|j| end - settle + f64::from(j) * step)
+        .collect()
+}
+
+/// A settling of coarse steps, then fine ones for the last decay time
+/// ([`crate::foam::settling_times`]), leaves the foam that steps of 0.1 s leave: the mean
+/// coverage and the whitecap fraction of the default sea, averaged over three end times, within
+/// 5 %.
+#[test]
+fn a_coarse_settling_leaves_the_foam_of_a_fine_one() {
+    let _load = crate::cpu_heavy_test();
+    let (fine, settled) = settled_against_fine(&|end, settle, zeta| {
+        crate::foam::settling_times(end, 0.1, settle, zeta)
+    });
+    eprintln!(
+        "steps of 0.1 s: coverage {:.5}, whitecaps {:.5}; the settling's steps: ×{:.3}, ×{:.3}",
+        fine.0,
+        fine.1,
+        settled.0 / fine.0,
+        settled.1 / fine.1
+    );
+    assert!(fine.1 > 1e-3, "no whitecaps to compare");
+    for (got, want, what) in [
+        (settled.0, fine.0, "coverage"),
+        (settled.1, fine.1, "whitecaps"),
+    ] {
+        assert!(
+            (got / want - 1.0).abs() < 0.05,
+            "{what}: {got} against {want}"
+        );
+    }
+}
+
+/// What one step length all the way does to the settled foam (the figures of
+/// [`crate::foam::FINE_FOAM_STEP`]'s docs): `cargo test --lib -- --ignored settling_step`.
+#[test]
+#[ignore = "prints the foam of uniform step lengths; about two minutes"]
+fn settling_step_lengths_and_the_foam_they_leave() {
+    for step in [0.5, 1.0, 2.5] {
+        let (fine, uniform) =
+            settled_against_fine(&|end, settle, _| uniform_steps(end, settle, step));
+        eprintln!(
+            "steps of {step} s: coverage ×{:.3}, whitecaps ×{:.3}",
+            uniform.0 / fine.0,
+            uniform.1 / fine.1
+        );
+    }
+}
