@@ -38,8 +38,8 @@ struct QueryBin {
     h0: Complex64,
     /// conj(h₀(−k⃗)), m.
     partner: Complex64,
-    /// Quantised frequency index (ω = index · 2π/T).
-    frequency_index: u32,
+    /// Its frequency's slot in [`QueryCascade::frequencies`] (bins of one ring share one).
+    slot: u32,
     /// k⃗, rad/m.
     k: DVec2,
     /// 1/|k⃗|, m.
@@ -52,6 +52,10 @@ struct QueryCascade {
     n: usize,
     tile_length: f64,
     bins: Vec<QueryBin>,
+    /// The distinct quantised frequency indices of the bins (ω = index · 2π/T), ascending.
+    frequencies: Vec<u32>,
+    /// Per frequency slot, e^{iφ} at the time being evaluated.
+    rotations: Vec<Complex64>,
     fft: Arc<dyn Fft<f32>>,
     grids: [Vec<Complex32>; GRIDS],
     transposed: Vec<Complex32>,
@@ -66,6 +70,7 @@ impl QueryCascade {
         let q = resolution.clamp(2, n).next_power_of_two().min(n);
         let half = (q / 2) as i32;
         let mut bins = Vec::new();
+        let mut indices = Vec::new();
         for j in 0..n {
             for i in 0..n {
                 let (si, sj) = (spectrum::signed_index(i, n), spectrum::signed_index(j, n));
@@ -84,11 +89,12 @@ impl QueryCascade {
                     si.rem_euclid(q as i32) as u32,
                     sj.rem_euclid(q as i32) as u32,
                 );
+                indices.push(reference.frequency_index[at]);
                 bins.push(QueryBin {
                     at: qj * q + qi,
                     h0,
                     partner: h0_partner.conj(),
-                    frequency_index: reference.frequency_index[at],
+                    slot: 0,
                     k,
                     inverse_k: if k == DVec2::ZERO {
                         0.0
@@ -98,12 +104,23 @@ impl QueryCascade {
                 });
             }
         }
+        // Bins of one ring share a frequency: each distinct one is rotated once per time.
+        let mut frequencies = indices.clone();
+        frequencies.sort_unstable();
+        frequencies.dedup();
+        for (bin, index) in bins.iter_mut().zip(&indices) {
+            bin.slot = frequencies
+                .binary_search(index)
+                .expect("every index is in the table") as u32;
+        }
         let fft = FftPlanner::new().plan_fft_inverse(q as usize);
         let len = (q * q) as usize;
         Self {
             n: q as usize,
             tile_length: reference.band.tile_length,
             bins,
+            rotations: vec![Complex64::ZERO; frequencies.len()],
+            frequencies,
             scratch: vec![Complex32::ZERO; fft.get_inplace_scratch_len()],
             fft,
             grids: std::array::from_fn(|_| vec![Complex32::ZERO; len]),
@@ -112,20 +129,25 @@ impl QueryCascade {
     }
 
     /// The fields at `time` (s) (the reference's conventions, [`crate::reference`]): phases in
-    /// f64 exactly as the reference, transforms in f32 as on the GPU.
+    /// f64 exactly as the reference (one rotation per distinct frequency), transforms in f32 as
+    /// on the GPU.
     fn evaluate(&mut self, time: f64, period: f64) -> FieldGrid {
         let ticks = time_ticks(time, period);
         let omega0 = std::f64::consts::TAU / period;
         for grid in &mut self.grids {
             grid.fill(Complex32::ZERO);
         }
+        for (rotation, &index) in self.rotations.iter_mut().zip(&self.frequencies) {
+            *rotation = Complex64::from_polar(1.0, phase(index, ticks));
+        }
         let f32s = |c: Complex64| Complex32::new(c.re as f32, c.im as f32);
         for bin in &self.bins {
-            let rotation = Complex64::from_polar(1.0, phase(bin.frequency_index, ticks));
+            let slot = bin.slot as usize;
+            let rotation = self.rotations[slot];
             let (forward, backward) = (bin.h0 * rotation.conj(), bin.partner * rotation);
             let h = forward + backward;
-            let rate =
-                Complex64::new(0.0, f64::from(bin.frequency_index) * omega0) * (backward - forward);
+            let omega = f64::from(self.frequencies[slot]) * omega0;
+            let rate = Complex64::new(0.0, omega) * (backward - forward);
             let (kx, kz, r) = (bin.k.x, bin.k.y, bin.inverse_k);
             let at = bin.at as usize;
             self.grids[0][at] = f32s(h * Complex64::new(1.0, -kx * kz * r));

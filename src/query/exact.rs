@@ -54,7 +54,7 @@ impl OceanWaveQuery {
     pub fn sample_many(&mut self, points: &[DVec2], time: f64) -> Vec<OceanWaterSample> {
         self.prepare(time);
         let fields = self.fields.as_ref().expect("just prepared");
-        points.iter().map(|&p| fields.sample(p, time)).collect()
+        fields.sample_many(points, time)
     }
 
     /// The water above `point` (world x, z in m) at `time` (s).

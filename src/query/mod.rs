@@ -131,8 +131,11 @@ impl OceanWaves {
 
     /// The water above each of `points` now.
     pub fn sample_many(&mut self, points: &[DVec2]) -> Vec<OceanWaterSample> {
-        let time = self.time;
-        points.iter().map(|&p| self.sample_at(p, time)).collect()
+        self.sampled = true;
+        match &self.fields {
+            Some(fields) => fields.sample_many(points, self.time),
+            None => points.iter().map(|&p| OceanWaterSample::still(p)).collect(),
+        }
     }
 
     /// Whether the background thread is running.

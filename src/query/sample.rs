@@ -91,10 +91,21 @@ pub(super) struct FieldGrid {
     pub(super) texels: Vec<Texel>,
 }
 
+/// Points [`OceanWaveFields::sample_many`] steps together: the texel loads of different points
+/// do not depend on each other, so touched first, one after another, their cache misses overlap
+/// instead of each stalling its point's Newton step.
+const BATCH: usize = 16;
+
+/// The four texels under a point of one cascade and their bilinear weights.
+#[derive(Clone, Copy, Debug, Default)]
+struct Footprint {
+    at: [usize; 4],
+    weights: [f64; 4],
+}
+
 impl FieldGrid {
-    /// Adds this cascade's fields at world point `world` (bilinear, periodic), moved `dt`
-    /// seconds forward with their time derivatives, to `sum`.
-    fn add_fields(&self, world: DVec2, dt: f64, choppiness: f64, sum: &mut PointFields) {
+    /// The texels (bilinear, periodic) under world point `world`.
+    fn footprint(&self, world: DVec2) -> Footprint {
         let n = self.n;
         let t = world * (n as f64 / self.tile_length);
         let (i0, j0) = (t.x.floor(), t.y.floor());
@@ -104,13 +115,22 @@ impl FieldGrid {
         let wrap = |v: f64| (v as i64 & mask) as usize;
         let (i0, j0) = (wrap(i0), wrap(j0));
         let (i1, j1) = ((i0 + 1) & mask as usize, (j0 + 1) & mask as usize);
+        Footprint {
+            at: [i0 * n + j0, i1 * n + j0, i0 * n + j1, i1 * n + j1],
+            weights: [
+                (1.0 - fx) * (1.0 - fz),
+                fx * (1.0 - fz),
+                (1.0 - fx) * fz,
+                fx * fz,
+            ],
+        }
+    }
+
+    /// Adds this cascade's fields over `footprint`, moved `dt` seconds forward with their time
+    /// derivatives, to `sum`.
+    fn add_fields(&self, footprint: &Footprint, dt: f64, choppiness: f64, sum: &mut PointFields) {
         let mut f = [0.0f64; 11];
-        for (at, w) in [
-            (i0 * n + j0, (1.0 - fx) * (1.0 - fz)),
-            (i1 * n + j0, fx * (1.0 - fz)),
-            (i0 * n + j1, (1.0 - fx) * fz),
-            (i1 * n + j1, fx * fz),
-        ] {
+        for (&at, &w) in footprint.at.iter().zip(&footprint.weights) {
             let texel = &self.texels[at];
             for (sum, &value) in f.iter_mut().zip(&texel.0) {
                 *sum += f64::from(value) * w;
@@ -124,6 +144,17 @@ impl FieldGrid {
         sum.dz_dz += f[7];
         sum.velocity += DVec3::new(choppiness * f[9], f[8], choppiness * f[10]);
     }
+
+    /// Loads one word of every texel under the footprints of `points` (the loads are
+    /// independent: their misses overlap), and returns them summed (kept by the caller, so the
+    /// loads stay).
+    fn touch(&self, footprints: &[Footprint]) -> f32 {
+        footprints
+            .iter()
+            .flat_map(|footprint| footprint.at)
+            .map(|at| self.texels[at].0[0])
+            .sum()
+    }
 }
 
 /// Every cascade's fields at one time: what samples are computed from.
@@ -135,44 +166,61 @@ pub struct OceanWaveFields {
     pub(super) cascades: Vec<FieldGrid>,
 }
 
-impl OceanWaveFields {
-    /// Every field summed over the cascades at `world`, moved `dt` seconds forward.
-    pub(super) fn fields_at(&self, world: DVec2, dt: f64) -> PointFields {
-        let mut sum = PointFields::default();
-        for cascade in &self.cascades {
-            cascade.add_fields(world, dt, self.choppiness, &mut sum);
+/// One point's Newton inversion in progress.
+#[derive(Clone, Copy, Debug, Default)]
+struct Inversion {
+    target: DVec2,
+    source: DVec2,
+    fields: PointFields,
+    residual: f64,
+    iterations: u32,
+    /// Stepped since its fields were last evaluated.
+    stepped: bool,
+}
+
+impl Inversion {
+    fn new(target: DVec2) -> Self {
+        Self {
+            target,
+            source: target,
+            ..Default::default()
         }
-        sum
     }
 
-    /// The water above `target` (world x, z in m) at `time` (s): these fields moved to it with
-    /// their time derivatives.
-    pub fn sample(&self, target: DVec2, time: f64) -> OceanWaterSample {
-        let dt = time - self.time;
-        let lambda = self.choppiness;
-        let mut source = target;
-        let mut fields = self.fields_at(source, dt);
-        let mut iterations = 0;
-        let mut residual = (source + lambda * fields.displacement - target).length();
-        while residual > TOLERANCE && iterations < MAX_ITERATIONS {
-            let r = source + lambda * fields.displacement - target;
-            // Newton: J Δ = −r with J = I + λ∇D; a fold (det ≤ 0) falls back to a damped step.
-            let (a, b, d) = (
-                1.0 + lambda * fields.dx_dx,
-                lambda * fields.dx_dz,
-                1.0 + lambda * fields.dz_dz,
-            );
-            let det = a * d - b * b;
-            let step = if det > 0.05 {
-                DVec2::new(d * r.x - b * r.y, a * r.y - b * r.x) / det
-            } else {
-                0.5 * r
-            };
-            source -= step;
-            fields = self.fields_at(source, dt);
-            residual = (source + lambda * fields.displacement - target).length();
-            iterations += 1;
-        }
+    /// Whether it needs another step.
+    fn running(&self) -> bool {
+        self.residual > TOLERANCE && self.iterations < MAX_ITERATIONS
+    }
+
+    /// The residual of the fields just evaluated at `source`.
+    fn measure(&mut self, lambda: f64) {
+        self.residual = (self.source + lambda * self.fields.displacement - self.target).length();
+    }
+
+    /// One Newton step: J Δ = −r with J = I + λ∇D; a fold (det ≤ 0) falls back to a damped
+    /// step.
+    fn step(&mut self, lambda: f64) {
+        let fields = &self.fields;
+        let r = self.source + lambda * fields.displacement - self.target;
+        let (a, b, d) = (
+            1.0 + lambda * fields.dx_dx,
+            lambda * fields.dx_dz,
+            1.0 + lambda * fields.dz_dz,
+        );
+        let det = a * d - b * b;
+        let step = if det > 0.05 {
+            DVec2::new(d * r.x - b * r.y, a * r.y - b * r.x) / det
+        } else {
+            0.5 * r
+        };
+        self.source -= step;
+        self.iterations += 1;
+        self.stepped = true;
+    }
+
+    /// The sample of the found surface point, from fields at `fields_time`.
+    fn sample(&self, lambda: f64, fields_time: f64) -> OceanWaterSample {
+        let fields = &self.fields;
         let tangent_x = DVec3::new(
             1.0 + lambda * fields.dx_dx,
             fields.slope.x,
@@ -190,11 +238,94 @@ impl OceanWaveFields {
             normal: tangent_z.cross(tangent_x).normalize_or(DVec3::Y),
             jacobian,
             velocity: fields.velocity,
-            source,
-            residual,
-            iterations,
-            fields_time: Some(self.time),
+            source: self.source,
+            residual: self.residual,
+            iterations: self.iterations,
+            fields_time: Some(fields_time),
         }
+    }
+}
+
+impl OceanWaveFields {
+    /// Every field summed over the cascades at `world`, moved `dt` seconds forward.
+    pub(super) fn fields_at(&self, world: DVec2, dt: f64) -> PointFields {
+        let mut sum = PointFields::default();
+        for cascade in &self.cascades {
+            cascade.add_fields(&cascade.footprint(world), dt, self.choppiness, &mut sum);
+        }
+        sum
+    }
+
+    /// Evaluates the fields of the inversions of `batch` that stepped (all when `first`) at
+    /// their sources and measures their residuals, cascade by cascade: every texel a cascade
+    /// needs is touched before any is summed.
+    fn evaluate(&self, batch: &mut [Inversion], dt: f64, first: bool) {
+        let mut footprints = [Footprint::default(); BATCH];
+        let mut running = [0usize; BATCH];
+        let mut count = 0;
+        for (k, inversion) in batch.iter_mut().enumerate() {
+            if first || inversion.stepped {
+                inversion.fields = PointFields::default();
+                running[count] = k;
+                count += 1;
+            }
+        }
+        let running = &running[..count];
+        let mut touched = 0.0;
+        for cascade in &self.cascades {
+            for (footprint, &k) in footprints.iter_mut().zip(running) {
+                *footprint = cascade.footprint(batch[k].source);
+            }
+            touched += cascade.touch(&footprints[..count]);
+            for (footprint, &k) in footprints.iter().zip(running) {
+                cascade.add_fields(footprint, dt, self.choppiness, &mut batch[k].fields);
+            }
+        }
+        std::hint::black_box(touched);
+        for &k in running {
+            batch[k].measure(self.choppiness);
+            batch[k].stepped = false;
+        }
+    }
+
+    /// The water above `target` (world x, z in m) at `time` (s): these fields moved to it with
+    /// their time derivatives.
+    pub fn sample(&self, target: DVec2, time: f64) -> OceanWaterSample {
+        let dt = time - self.time;
+        let lambda = self.choppiness;
+        let mut inversion = Inversion::new(target);
+        inversion.fields = self.fields_at(inversion.source, dt);
+        inversion.measure(lambda);
+        while inversion.running() {
+            inversion.step(lambda);
+            inversion.fields = self.fields_at(inversion.source, dt);
+            inversion.measure(lambda);
+        }
+        inversion.sample(lambda, self.time)
+    }
+
+    /// The water above each of `targets` at `time`: [`Self::sample`] of each, to the bit,
+    /// [`BATCH`] points stepped together (their cache misses overlap).
+    pub fn sample_many(&self, targets: &[DVec2], time: f64) -> Vec<OceanWaterSample> {
+        let dt = time - self.time;
+        let lambda = self.choppiness;
+        let mut samples = Vec::with_capacity(targets.len());
+        let mut batch = [Inversion::default(); BATCH];
+        for chunk in targets.chunks(BATCH) {
+            let batch = &mut batch[..chunk.len()];
+            for (inversion, &target) in batch.iter_mut().zip(chunk) {
+                *inversion = Inversion::new(target);
+            }
+            self.evaluate(batch, dt, true);
+            while batch.iter().any(Inversion::running) {
+                for inversion in batch.iter_mut().filter(|i| i.running()) {
+                    inversion.step(lambda);
+                }
+                self.evaluate(batch, dt, false);
+            }
+            samples.extend(batch.iter().map(|i| i.sample(lambda, self.time)));
+        }
+        samples
     }
 }
 
@@ -218,5 +349,30 @@ mod tests {
             worst = worst.max(sample.residual);
         }
         assert!(worst <= TOLERANCE * 10.0, "worst residual {worst} m");
+    }
+
+    /// Stepping points together changes nothing: every sample is the single point's, to the
+    /// bit, for a count that is not a multiple of the batch.
+    #[test]
+    fn samples_stepped_together_are_each_points_own() {
+        let mut query = OceanWaveQuery::new(&OceanSea::new(&settings()));
+        let points: Vec<DVec2> = (0..3 * BATCH + 5)
+            .map(|i| {
+                DVec2::new(
+                    f64::from(i as u32) * 5.9 - 90.0,
+                    (i as f64 * 0.7).sin() * 40.0,
+                )
+            })
+            .collect();
+        let together = query.sample_many(&points, 17.5);
+        let mut iterations = 0;
+        for (p, sample) in points.iter().zip(&together) {
+            assert_eq!(*sample, query.sample(*p, 17.5));
+            iterations += sample.iterations;
+        }
+        assert!(
+            iterations > points.len() as u32,
+            "no point needed a Newton step"
+        );
     }
 }
