@@ -29,9 +29,6 @@ pub(super) struct Exchange {
     busy: f64,
     evaluations: u64,
     stop: bool,
-    /// The worker waits for a request (not resting between evaluations): only then, or to stop
-    /// it, is it woken (a wake-up is a system call on the frame's thread).
-    idle: bool,
 }
 
 /// The background thread of [`OceanWaves`](super::OceanWaves): evaluates the newest requested
@@ -77,10 +74,8 @@ impl Worker {
                         return;
                     }
                     if let Some(request) = exchange.request.take() {
-                        exchange.idle = false;
                         break (request.0, request.1, request.2, exchange.cpu_share);
                     }
-                    exchange.idle = true;
                     exchange = match wake.wait(exchange) {
                         Ok(guard) => guard,
                         Err(_) => return,
@@ -121,16 +116,12 @@ impl Worker {
         }
     }
 
-    /// Runs `f` on the exchange and wakes the thread when it waits for a request or is to stop
-    /// (`None`: the thread panicked holding it). A resting thread is not woken: it reads the
-    /// newest request when its rest ends.
+    /// Runs `f` on the exchange and wakes the thread (`None`: the thread panicked holding it).
     pub(super) fn with<R>(&self, f: impl FnOnce(&mut Exchange) -> R) -> Option<R> {
         let (lock, wake) = &*self.shared;
         let mut exchange = lock.lock().ok()?;
         let result = f(&mut exchange);
-        if exchange.idle || exchange.stop {
-            wake.notify_all();
-        }
+        wake.notify_all();
         Some(result)
     }
 
