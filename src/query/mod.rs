@@ -19,7 +19,7 @@
 //!
 //! - [`OceanWaves`] (a resource, for gameplay: buoys, boats, a camera above the water): never
 //!   blocks a frame. A background thread evaluates the clock's time within a share of one core
-//!   ([`OceanWaveQuerySettings::cpu_share`], default 6 %: 1 ms of a 60 fps frame) at a bounded
+//!   ([`OceanWaveQuerySettings::cpu_share`], default 4.5 %: 0.75 ms of a 60 fps frame) at a bounded
 //!   resolution ([`OceanWaveQuerySettings::max_resolution`], default 128 texels per cascade, so
 //!   the cost does not grow with the GPU's quality level); a sample reads the newest fields and
 //!   moves them to the requested time with their time derivatives (first order). Accuracy

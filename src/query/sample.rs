@@ -129,13 +129,17 @@ impl FieldGrid {
     /// Adds this cascade's fields over `footprint`, moved `dt` seconds forward with their time
     /// derivatives, to `sum`.
     fn add_fields(&self, footprint: &Footprint, dt: f64, choppiness: f64, sum: &mut PointFields) {
-        let mut f = [0.0f64; 11];
+        // In f32, like the GPU's sampler, all twelve lanes at once (the compiler's SIMD); the
+        // sums' rounding (10⁻⁷ relative) is far below the fields' own f32 rounding.
+        let mut lanes = [0.0f32; 12];
         for (&at, &w) in footprint.at.iter().zip(&footprint.weights) {
             let texel = &self.texels[at];
-            for (sum, &value) in f.iter_mut().zip(&texel.0) {
-                *sum += f64::from(value) * w;
+            let w = w as f32;
+            for (sum, &value) in lanes.iter_mut().zip(&texel.0) {
+                *sum += value * w;
             }
         }
+        let f = lanes.map(f64::from);
         sum.height += f[0] + dt * f[8];
         sum.dx_dz += f[1];
         sum.slope += DVec2::new(f[2], f[3]);
@@ -373,6 +377,10 @@ mod tests {
         assert!(
             iterations > points.len() as u32,
             "no point needed a Newton step"
+        );
+        eprintln!(
+            "mean Newton steps {:.2}",
+            f64::from(iterations) / points.len() as f64
         );
     }
 }

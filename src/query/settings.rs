@@ -22,8 +22,9 @@ pub struct OceanWaveQuerySettings {
     /// the quality level: four 512² cascades take about 25 ms of one core per new time).
     /// Default 128.
     pub max_resolution: u32,
-    /// Share of one CPU core the background evaluation may take, in [0.01, 1]. Default 0.06
-    /// (1 ms of every 16.7 ms frame); a new time is evaluated as often as that allows.
+    /// Share of one CPU core the background evaluation may take, in [0.01, 1]. Default 0.045
+    /// (0.75 ms of a 16.7 ms frame); a new time is evaluated as often as that allows (on the
+    /// 2-core machine of BENCHMARKS.md, a new time about every 65 ms at the medium level).
     pub cpu_share: f32,
 }
 

@@ -435,7 +435,7 @@ pub const QUALITY: [OceanRange; 4] = [BUDGET_MS, PATIENCE, HEADROOM, SETTLE];
 
 /// `cpu_share` of the wave queries' background thread.
 pub const QUERY_CPU_SHARE: OceanRange =
-    OceanRange::log("cpu_share", "CPU share", (0.01, 1.0), 0.06, "");
+    OceanRange::log("cpu_share", "CPU share", (0.01, 1.0), 0.045, "");
 
 /// `max_resolution` of the wave queries: texels per side of each cascade's query fields, at
 /// most (rounded up to a power of two); 0 evaluates every cascade at its own size.
