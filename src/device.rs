@@ -10,13 +10,28 @@
 use bevy::prelude::*;
 
 use crate::{
-    fft::{FFT_SIZES, OceanFftKernel},
+    fft::{FFT_SIZES, MAX_FFT_SIZE, OceanFftKernel},
+    foam::MAX_FOAM_SIZE,
     settings::MAX_CASCADES,
 };
 
 /// Anisotropic filtering of the simulation textures on hardware adapters (the surface shader's
 /// LEADR table assumes the level an 8× anisotropic filter picks).
 pub const ANISOTROPY: u16 = 8;
+
+/// Mip levels above level 0 of the largest simulation texture.
+pub const MAX_MIP_LEVELS: u32 = if MAX_FFT_SIZE > MAX_FOAM_SIZE {
+    MAX_FFT_SIZE.ilog2()
+} else {
+    MAX_FOAM_SIZE.ilog2()
+};
+
+/// The levels one dispatch of the mips pass writes on a device that binds `storage_textures`
+/// storage textures per shader stage: two per level (both textures of the cascades), every level
+/// when it can.
+pub fn mip_levels_per_dispatch(storage_textures: u32) -> u32 {
+    (storage_textures / 2).clamp(1, MAX_MIP_LEVELS)
+}
 
 /// Storage textures a device must bind per stage: the FFT's column pass writes two, a mips
 /// dispatch two per level (at least one level).
@@ -37,8 +52,7 @@ pub struct OceanDeviceLimits {
     pub anisotropy: u16,
     /// Mip levels one dispatch of the mips pass writes, of both textures of the cascades: every
     /// level (one dispatch per chain) where the device binds two storage textures per level,
-    /// fewer on a device with fewer storage textures per stage
-    /// ([`crate::sim::mip_levels_per_dispatch`]).
+    /// fewer on a device with fewer storage textures per stage ([`mip_levels_per_dispatch`]).
     pub mip_levels_per_dispatch: u32,
 }
 
@@ -120,9 +134,7 @@ impl OceanDeviceCapabilities {
         Ok(OceanDeviceLimits {
             max_fft_size: self.max_fft_size()?,
             anisotropy: if self.software { 1 } else { ANISOTROPY },
-            mip_levels_per_dispatch: crate::sim::mip_levels_per_dispatch(
-                self.storage_textures_per_stage,
-            ),
+            mip_levels_per_dispatch: mip_levels_per_dispatch(self.storage_textures_per_stage),
         })
     }
 }

@@ -18,6 +18,7 @@
 //! fewer takes one dispatch per [`crate::device::OceanDeviceLimits::mip_levels_per_dispatch`]
 //! levels, each depending on the one before.
 
+pub use crate::device::{MAX_MIP_LEVELS, mip_levels_per_dispatch};
 use crate::{fft::MAX_FFT_SIZE, foam::MAX_FOAM_SIZE, settings::MAX_CASCADES};
 
 /// Invocations per side of a mips workgroup.
@@ -27,12 +28,6 @@ pub const MIP_BLOCK: u32 = 4 * MIP_TILE;
 /// Levels one workgroup writes from its block (log₂ [`MIP_BLOCK`]); a dispatch that writes
 /// more continues in the last workgroup of each layer.
 pub const MIP_LEVELS_PER_BLOCK: u32 = MIP_BLOCK.ilog2();
-/// Mip levels above level 0 of the largest simulation texture.
-pub const MAX_MIP_LEVELS: u32 = if MAX_FFT_SIZE > MAX_FOAM_SIZE {
-    MAX_FFT_SIZE.ilog2()
-} else {
-    MAX_FOAM_SIZE.ilog2()
-};
 /// The continuation's slots: one per texture and layer of the cascades' two textures, then the
 /// foam's.
 pub const MIP_TAIL_SLOTS: u32 = 2 * MAX_CASCADES as u32 + 1;
@@ -85,12 +80,6 @@ pub fn mip_groups(size: u32, per_dispatch: u32) -> Vec<OceanMipGroup> {
         first += count;
     }
     groups
-}
-
-/// The levels one dispatch writes on a device that binds `storage_textures` storage textures
-/// per shader stage: both textures of a cascade set, every level when it can.
-pub fn mip_levels_per_dispatch(storage_textures: u32) -> u32 {
-    (storage_textures / 2).clamp(1, MAX_MIP_LEVELS)
 }
 
 #[cfg(test)]
