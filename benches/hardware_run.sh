@@ -35,10 +35,12 @@
 #                    `git worktree` of it).
 #
 # Copy the repository (without its target directory) and BIN_DIR to the GPU machine and run the
-# script there. It needs bash, coreutils' `timeout`, NVIDIA's driver with its Vulkan driver, and
-# the Vulkan loader libvulkan.so.1 (Debian and Ubuntu: libvulkan1; where it cannot be installed,
-# `apt-get download libvulkan1` on any machine, `dpkg -x` the .deb into a directory and put its
-# usr/lib/x86_64-linux-gnu on LD_LIBRARY_PATH). Optional: python3 with CuPy (`pip install
+# script there. It needs bash, coreutils' `timeout`, NVIDIA's driver with its Vulkan driver, the
+# Vulkan loader libvulkan.so.1 and the libraries the binaries link, libwayland-client.so.0 and
+# libffi.so.8 (Debian and Ubuntu: libvulkan1, libwayland-client0, libffi8; where they cannot be
+# installed, `apt-get download` them on any machine, `dpkg -x` each .deb into a directory and put
+# its usr/lib/x86_64-linux-gnu on LD_LIBRARY_PATH). The script checks the binaries' libraries
+# with ldd first and names any that is missing. Optional: python3 with CuPy (`pip install
 # cupy-cuda12x`) for the cuFFT anchor, xz to compress the traces.
 #
 # Files of the repository at run time: of the binaries only gpu_tests reads any.
@@ -111,6 +113,13 @@ for name in bench demo cpu_bench gpu_tests; do
 done
 (( ${#missing[@]} == 0 )) ||
   fail 1 "BIN_DIR $BIN lacks the executable(s) ${missing[*]} (this script's header says how to build them)"
+# Shared libraries the binaries link that this machine lacks: named in one line, before any step.
+if command -v ldd > /dev/null; then
+  unresolved=$(for name in bench demo cpu_bench gpu_tests; do ldd "$BIN/$name" 2> /dev/null; done |
+    awk '/not found/ { print $1 }' | sort -u | tr '\n' ' ')
+  [ -z "$unresolved" ] ||
+    fail 1 "the binaries link libraries this machine lacks: ${unresolved}(this script's header says how to provide them)"
+fi
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BIN=$(cd "$BIN" && pwd)
