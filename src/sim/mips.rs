@@ -12,8 +12,8 @@
 //! the [`MIP_LEVELS_PER_BLOCK`] levels above it from registers and workgroup memory; the last
 //! workgroup of a layer to finish (an atomic counter per layer) reads the blocks' top texels
 //! back and writes the rest of the chain. Every level is the 2×2 box filter of the level below
-//! (computed in f32 from the unrounded level below, so the stored level is one rounding of the
-//! exact box filter of level 0). On a device that binds every level of both textures (20
+//! (within a dispatch computed in f32 from the unrounded level below, so each stored level is one
+//! rounding of the box filter of the dispatch's source level). On a device that binds every level of both textures (20
 //! storage textures for N = 1024) a texture set's whole chain is one dispatch; a device with
 //! fewer takes one dispatch per [`crate::device::OceanDeviceLimits::mip_levels_per_dispatch`]
 //! levels, each depending on the one before.
