@@ -67,6 +67,8 @@ pub struct OceanMipDispatch {
     pub bind_group: BindGroup,
     /// Its levels ([`mip_groups`]).
     pub group: OceanMipGroup,
+    /// Textures it filters: 2 (the cascades' displacement and derivatives) or 1 (the foam).
+    pub textures: u32,
 }
 
 /// Bind groups of the simulation passes.
@@ -198,7 +200,9 @@ fn mip_view(image: &GpuImage, mip: u32) -> TextureView {
     })
 }
 
-/// The bind group of `pass`, each of its bindings resolved by `resource`.
+/// The bind group of `pass`, each of its bindings resolved by `resource`; a binding that stands
+/// for several indices ([`OceanBinding::indices`]: the mips pass's levels) is resolved by
+/// [`bind_indexed`]'s resolver.
 fn bind<'a>(
     device: &RenderDevice,
     cache: &PipelineCache,
@@ -206,12 +210,31 @@ fn bind<'a>(
     pass: OceanPass,
     resource: impl Fn(OceanBinding) -> BindingResource<'a>,
 ) -> BindGroup {
+    bind_indexed(device, cache, pipelines, pass, |binding, _| {
+        resource(binding)
+    })
+}
+
+/// The bind group of `pass`, each binding index resolved by `resource(binding, index)`.
+fn bind_indexed<'a>(
+    device: &RenderDevice,
+    cache: &PipelineCache,
+    pipelines: &OceanPipelines,
+    pass: OceanPass,
+    resource: impl Fn(OceanBinding, u32) -> BindingResource<'a>,
+) -> BindGroup {
     let entries: Vec<BindGroupEntry> = pass
         .bindings()
         .iter()
-        .map(|&binding| BindGroupEntry {
-            binding: binding.index(),
-            resource: resource(binding),
+        .flat_map(|&binding| {
+            binding
+                .indices(pipelines.mip_levels())
+                .into_iter()
+                .map(move |index| (binding, index))
+        })
+        .map(|(binding, index)| BindGroupEntry {
+            binding: index,
+            resource: resource(binding, index),
         })
         .collect();
     device.create_bind_group(
@@ -321,48 +344,34 @@ fn create_bind_groups(
                             .collect()
                     })
                     .collect();
-                let target = |t: usize, j: usize| {
+                let target = |index: u32| {
+                    let (t, j) = OceanBinding::mip_level_of(index);
                     targets
-                        .get(t)
-                        .and_then(|levels| levels[j].as_ref())
+                        .get(t as usize)
+                        .and_then(|levels| levels[j as usize].as_ref())
                         .unwrap_or(&unused)
                 };
-                let mut entries = vec![
-                    BindGroupEntry {
-                        binding: OceanBinding::MipSourceA.index(),
-                        resource: BindingResource::TextureView(&sources[0]),
+                let bind_group = bind_indexed(
+                    device,
+                    cache,
+                    pipelines,
+                    OceanPass::Mips,
+                    |binding, index| match binding {
+                        OceanBinding::MipSourceA => BindingResource::TextureView(&sources[0]),
+                        OceanBinding::MipSourceB => {
+                            BindingResource::TextureView(sources.last().expect("a texture"))
+                        }
+                        OceanBinding::MipTail => buffers.mip_tail.as_entire_binding(),
+                        OceanBinding::MipGroup => group_binding.clone(),
+                        OceanBinding::MipLevels => BindingResource::TextureView(target(index)),
+                        other => resolved(other),
                     },
-                    BindGroupEntry {
-                        binding: OceanBinding::MipSourceB.index(),
-                        resource: BindingResource::TextureView(sources.last().expect("a texture")),
-                    },
-                    BindGroupEntry {
-                        binding: OceanBinding::MipTail.index(),
-                        resource: buffers.mip_tail.as_entire_binding(),
-                    },
-                    BindGroupEntry {
-                        binding: OceanBinding::Frame.index(),
-                        resource: resolved(OceanBinding::Frame),
-                    },
-                    BindGroupEntry {
-                        binding: OceanBinding::MipGroup.index(),
-                        resource: group_binding,
-                    },
-                ];
-                for t in 0..2 {
-                    for j in 0..per_dispatch {
-                        entries.push(BindGroupEntry {
-                            binding: OceanBinding::mip_level(t, j),
-                            resource: BindingResource::TextureView(target(t as usize, j as usize)),
-                        });
-                    }
-                }
-                let bind_group = device.create_bind_group(
-                    OceanPass::Mips.label(),
-                    &cache.get_bind_group_layout(pipelines.layout(OceanPass::Mips)),
-                    &entries,
                 );
-                OceanMipDispatch { bind_group, group }
+                OceanMipDispatch {
+                    bind_group,
+                    group,
+                    textures: set.len() as u32,
+                }
             })
             .collect()
     };

@@ -166,6 +166,13 @@ impl OceanBinding {
         Self::MipLevels.index() + texture * MAX_MIP_LEVELS + j
     }
 
+    /// The texture and level (within a dispatch) of index `index` of the [`Self::MipLevels`]
+    /// block: the inverse of [`Self::mip_level`].
+    pub const fn mip_level_of(index: u32) -> (u32, u32) {
+        let offset = index - Self::MipLevels.index();
+        (offset / MAX_MIP_LEVELS, offset % MAX_MIP_LEVELS)
+    }
+
     /// The binding indices `binding` stands for: its own, or for [`Self::MipLevels`] the first
     /// `mip_levels` of each texture's block.
     pub fn indices(self, mip_levels: u32) -> Vec<u32> {
@@ -230,5 +237,11 @@ mod tests {
         assert_eq!(block[0], OceanBinding::MipLevels.index());
         assert!(block.windows(2).all(|w| w[1] == w[0] + 1));
         assert_eq!(OceanBinding::MipLevels.indices(2), [20, 21, 30, 31]);
+        for (t, j) in [(0, 0), (0, 9), (1, 0), (1, 7)] {
+            assert_eq!(
+                OceanBinding::mip_level_of(OceanBinding::mip_level(t, j)),
+                (t, j)
+            );
+        }
     }
 }

@@ -76,17 +76,6 @@ fn chain_bytes(size: u32, per_dispatch: u32, texel_bytes: f64) -> f64 {
 }
 
 impl OceanStepShape {
-    /// The shape of `sea`'s steps on a device whose mips dispatches write
-    /// `mip_levels_per_dispatch` levels.
-    pub fn of(sea: &OceanSea, mip_levels_per_dispatch: u32) -> Self {
-        Self {
-            algorithm: sea.settings.fft_algorithm,
-            fft_size: sea.fft_size(),
-            foam_size: sea.foam_size,
-            mip_levels_per_dispatch,
-        }
-    }
-
     /// The bytes of a step of `sea` that updates `cascades` cascades of `fields` packed fields,
     /// with output texels of `texel_bytes` bytes and the foam pass when `write_foam`.
     pub fn bytes(

@@ -69,7 +69,7 @@ alias MipTarget = texture_storage_2d_array<rgba16float, write>;
 #endif
 
 const TILE: u32 = #{MIP_TILE}u;
-const BLOCK: u32 = 4u * TILE;
+const BLOCK: u32 = #{MIP_BLOCK}u;
 // Levels a workgroup writes from its block.
 const BLOCK_LEVELS: u32 = #{MIP_LEVELS_PER_BLOCK}u;
 const TAIL_SLOTS: u32 = #{MIP_TAIL_SLOTS}u;

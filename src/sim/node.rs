@@ -238,7 +238,7 @@ fn record_step(
         for dispatch in &bind_groups.mips {
             let groups = dispatch.group.workgroups();
             pass.set_bind_group(0, &dispatch.bind_group, &[]);
-            pass.dispatch_workgroups(groups, groups, 2 * updated);
+            pass.dispatch_workgroups(groups, groups, dispatch.textures * updated);
         }
     });
     if plan.write_foam {
@@ -252,7 +252,7 @@ fn record_step(
             for dispatch in &bind_groups.foam_mips {
                 let groups = dispatch.group.workgroups();
                 pass.set_bind_group(0, &dispatch.bind_group, &[]);
-                pass.dispatch_workgroups(groups, groups, 1);
+                pass.dispatch_workgroups(groups, groups, dispatch.textures);
             }
         });
     }

@@ -2,7 +2,7 @@
 //! diagnostic span, benchmark row and test that refers to a pass, and what each binds.
 
 use super::{bindings::OceanBinding, mips::mip_groups};
-use crate::settings::OceanFftAlgorithm;
+use crate::{sea::OceanSea, settings::OceanFftAlgorithm};
 
 /// One pass of the simulation (a compute pipeline, and the compute pass that runs it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -180,6 +180,17 @@ pub struct OceanStepShape {
 }
 
 impl OceanStepShape {
+    /// The shape of `sea`'s steps on a device whose mips dispatches write
+    /// `mip_levels_per_dispatch` levels.
+    pub fn of(sea: &OceanSea, mip_levels_per_dispatch: u32) -> Self {
+        Self {
+            algorithm: sea.settings.fft_algorithm,
+            fft_size: sea.fft_size(),
+            foam_size: sea.foam_size,
+            mip_levels_per_dispatch,
+        }
+    }
+
     /// The dispatches one step of the updated cascades records, per pass in order (the initial
     /// spectrum aside), with the foam pass when `write_foam`. A dispatch covers every updated
     /// cascade (workgroup z indexes them), so the count does not grow with the cascades. Each

@@ -153,6 +153,7 @@ pub fn simulation_shader_defs(
         ),
         ShaderDefVal::UInt("SECOND_UNIFORM_SALT".into(), SECOND_UNIFORM_SALT),
         ShaderDefVal::UInt("MIP_TILE".into(), mips::MIP_TILE),
+        ShaderDefVal::UInt("MIP_BLOCK".into(), mips::MIP_BLOCK),
         ShaderDefVal::UInt("MIP_LEVELS_PER_BLOCK".into(), mips::MIP_LEVELS_PER_BLOCK),
         ShaderDefVal::UInt("MIP_TAIL_SLOTS".into(), mips::MIP_TAIL_SLOTS),
         ShaderDefVal::UInt("MIP_TAIL_TEXELS".into(), mips::MIP_TAIL_TEXELS),

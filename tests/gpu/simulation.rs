@@ -356,12 +356,7 @@ fn mips_are_box_filtered_levels() {
         }
         let sea = app.app.world().resource::<OceanSea>().clone();
         let limits = *app.render_world().resource::<OceanDeviceLimits>();
-        let shape = OceanStepShape {
-            algorithm: sea.settings.fft_algorithm,
-            fft_size: sea.fft_size(),
-            foam_size: sea.foam_size,
-            mip_levels_per_dispatch: limits.mip_levels_per_dispatch,
-        };
+        let shape = OceanStepShape::of(&sea, limits.mip_levels_per_dispatch);
         let stats = *app.render_world().resource::<OceanFrameStats>();
         assert_eq!(stats.dispatches, shape.dispatch_count(true), "N = {n}");
         println!(
