@@ -224,6 +224,7 @@ fn setup(
 fn float(
     time: Res<Time>,
     mut waves: ResMut<OceanWaves>,
+    origin: Res<OceanOrigin>,
     mut bodies: Query<(&mut Transform, &mut Floater)>,
 ) {
     let dt = time.delta_secs().min(0.05);
@@ -239,10 +240,8 @@ fn float(
             .iter()
             .map(|(p, _, _)| transform.transform_point(*p))
             .collect();
-        let xz: Vec<DVec2> = world_points
-            .iter()
-            .map(|p| DVec2::new(p.x.into(), p.z.into()))
-            .collect();
+        // Sea coordinates: the world's, unless the app moves its origin.
+        let xz: Vec<DVec2> = world_points.iter().map(|p| origin.to_sea(*p)).collect();
         let water = waves.sample_many(&xz);
         for _ in 0..steps {
             let mut force = Vec3::new(0.0, -body.mass * GRAVITY, 0.0);

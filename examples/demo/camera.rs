@@ -6,7 +6,6 @@ use bevy::{
         gestures::PinchGesture,
         mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit},
     },
-    math::DVec2,
     prelude::*,
 };
 use bevy_egui::input::EguiWantsInput;
@@ -50,6 +49,7 @@ pub fn pan_orbit_camera(
     egui_input: Option<Res<EguiWantsInput>>,
     time: Res<Time>,
     mut waves: Option<ResMut<OceanWaves>>,
+    origin: Option<Res<OceanOrigin>>,
 ) {
     let pointer_free = egui_input
         .as_ref()
@@ -116,9 +116,8 @@ pub fn pan_orbit_camera(
         let eye = next.translation;
         if eye.y < 40.0 {
             let water = waves.as_mut().map_or(0.0, |waves| {
-                waves
-                    .sample(DVec2::new(f64::from(eye.x), f64::from(eye.z)))
-                    .height as f32
+                let origin = origin.as_deref().copied().unwrap_or_default();
+                waves.sample(origin.to_sea(eye)).height as f32
             });
             let floor = water + 1.0;
             if eye.y < floor {

@@ -37,6 +37,7 @@ pub(super) fn debug_panel(
                         OceanDebugView::Roughness,
                         OceanDebugView::Fresnel,
                         OceanDebugView::Cascades,
+                        OceanDebugView::Height,
                     ] {
                         *material_changed |= ui
                             .selectable_value(view, option, format!("{option:?}"))

@@ -34,6 +34,9 @@
 //! it on the GPU.
 
 pub mod brdf;
+mod placement;
+
+pub use placement::{ANCHOR_CELL, MAX_RING_LEVELS, OceanPlacement};
 
 use bevy::{
     asset::embedded_asset,
@@ -124,6 +127,10 @@ pub enum OceanDebugView {
     /// Which cascades contribute: red, green, blue, white for cascades 0–3, by the weight of
     /// their slopes.
     Cascades,
+    /// The wave height at the surface, m, unscaled: red above sea level, green below (red −
+    /// green is the height), blue 0. Crests red and troughs green on screen; exact metres in a
+    /// float render target.
+    Height,
 }
 
 /// The ocean's material. Every field is live: edit the asset (`Assets<OceanMaterial>`) and
@@ -206,6 +213,10 @@ pub struct OceanMaterial {
     pub foam: Handle<Image>,
     /// What the shader needs of the simulation; set by the plugin.
     pub simulation: OceanMaterialSimulation,
+    /// Where the surface samples the sea from (its anchor and tile phases, for precision far
+    /// from the origin); set by the plugin from the followed camera and the
+    /// [`crate::surface::OceanOrigin`].
+    pub placement: OceanPlacement,
 }
 
 /// The simulation's geometry as the material needs it; written by the plugin.
@@ -289,6 +300,7 @@ impl Default for OceanMaterial {
             derivatives: Handle::default(),
             foam: Handle::default(),
             simulation: OceanMaterialSimulation::default(),
+            placement: OceanPlacement::default(),
         }
     }
 }
@@ -298,6 +310,16 @@ impl Default for OceanMaterial {
 pub struct GpuOceanMaterial {
     /// Tile length per cascade, m.
     pub tile_lengths: Vec4,
+    /// xy: the placement's anchor (world x, z), m.
+    pub anchor: Vec4,
+    /// Tile phase along x per cascade.
+    pub phase_x: Vec4,
+    /// Tile phase along z per cascade.
+    pub phase_z: Vec4,
+    /// Lattice offsets of the rings relative to the anchor, m: xy ring 2j, zw ring 2j + 1.
+    pub ring_offsets: [Vec4; MAX_RING_LEVELS / 2],
+    /// Cell of the finest ring, m.
+    pub finest_cell: f32,
     /// `slope_variance[m]`: per cascade.
     pub slope_variance: [Vec4; SLOPE_VARIANCE_LEVELS],
     /// rgb: C_ss; a: k₁.
@@ -469,8 +491,24 @@ impl AsBindGroupShaderType<GpuOceanMaterial> for OceanMaterial {
             // NaN.max(0) is 0.
             *out = Vec4::from_array(level).max(Vec4::ZERO);
         }
+        let placement = &m.placement;
+        let finite = |v: Vec2| if v.is_finite() { v } else { Vec2::ZERO };
+        let phases = placement.phases.map(finite);
+        let anchor = finite(placement.anchor);
         GpuOceanMaterial {
             tile_lengths: Vec4::from_array(sim.tile_lengths),
+            anchor: Vec4::new(anchor.x, anchor.y, 0.0, 0.0),
+            phase_x: Vec4::from_array(phases.map(|p| p.x)),
+            phase_z: Vec4::from_array(phases.map(|p| p.y)),
+            ring_offsets: std::array::from_fn(|j| {
+                let [a, b] = [2 * j, 2 * j + 1].map(|l| finite(placement.lattice_offsets[l]));
+                Vec4::new(a.x, a.y, b.x, b.y)
+            }),
+            finest_cell: if placement.finest_cell.is_finite() && placement.finest_cell > 0.0 {
+                placement.finest_cell
+            } else {
+                1.0
+            },
             slope_variance,
             scatter: m.scatter_color.to_vec3().extend(m.crest_scatter),
             bubbles: m.bubble_color.to_vec3().extend(m.bubble_density),
@@ -512,6 +550,10 @@ pub fn surface_shader_defs() -> Vec<ShaderDefVal> {
     defs.push(ShaderDefVal::UInt(
         "SLOPE_VARIANCE_LEVELS".into(),
         SLOPE_VARIANCE_LEVELS as u32,
+    ));
+    defs.push(ShaderDefVal::UInt(
+        "OCEAN_RING_OFFSET_VECTORS".into(),
+        (MAX_RING_LEVELS / 2) as u32,
     ));
     defs
 }
@@ -651,6 +693,10 @@ mod tests {
                 (
                     "simulation",
                     "written by the plugin from the sea, not a setting",
+                ),
+                (
+                    "placement",
+                    "written by the plugin from the camera and the origin, not a setting",
                 ),
             ],
         );

@@ -205,6 +205,7 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
             let w = s.cascade_slopes / max(dot(s.cascade_slopes, vec4(1.0)), 1e-6);
             color = vec3(w.x + w.w, w.y + w.w, w.z + w.w);
         }
+        case 6u: { color = vec3(max(in.wave_height, 0.0), max(-in.wave_height, 0.0), 0.0); }
         default: {}
     }
     if !all(color == color) || any(abs(color) > vec3(3.0e38)) {

@@ -7,11 +7,16 @@
 #define_import_path bevy_ocean::surface
 
 #import bevy_pbr::mesh_functions::get_world_from_local
-#import bevy_ocean::sampling::{texture_coordinate, trilinear_any_lod}
+#import bevy_ocean::sampling::{anchored_texture_coordinate, trilinear_any_lod}
 
 // `GpuOceanMaterial` in src/material/mod.rs, field for field.
 struct OceanMaterial {
     tile_lengths: vec4<f32>,
+    anchor: vec4<f32>,
+    phase_x: vec4<f32>,
+    phase_z: vec4<f32>,
+    ring_offsets: array<vec4<f32>, #{OCEAN_RING_OFFSET_VECTORS}>,
+    finest_cell: f32,
     slope_variance: array<vec4<f32>, #{SLOPE_VARIANCE_LEVELS}>,
     scatter: vec4<f32>,
     bubbles: vec4<f32>,
@@ -46,21 +51,42 @@ struct OceanMaterial {
 struct SurfaceVertex {
     // Displaced world position, m.
     world_position: vec3<f32>,
-    // Undisplaced world position (x, z), m: where the textures are sampled.
+    // Undisplaced position (x, z) relative to the placement's anchor, m: where the textures are
+    // sampled (`cascade_coordinate`).
     lagrangian: vec2<f32>,
     // Height above sea level of the displaced point, m.
     wave_height: f32,
-    // Unit normal of the surface filtered to the ring's cell size (prepass normals).
+    // Unit normal of the surface filtered to the ring's cells (prepass normals).
     normal: vec3<f32>,
+}
+
+// Where cascade `i`'s textures (of `size` texels) hold the point `x` relative to the anchor.
+fn cascade_coordinate(x: vec2<f32>, i: u32, size: f32) -> vec2<f32> {
+    let phase = vec2(material.phase_x[i], material.phase_z[i]);
+    return anchored_texture_coordinate(x, phase, material.tile_lengths[i], size);
+}
+
+// Where the lattice of the ring of cell `spacing` lies relative to the anchor, m
+// (`OceanPlacement::ring` and `lattice_offsets`).
+fn ring_offset(spacing: f32) -> vec2<f32> {
+    let ring = min(u32(max(round(log2(spacing / material.finest_cell)), 0.0)), 2u * #{OCEAN_RING_OFFSET_VECTORS}u - 1u);
+    let pair = material.ring_offsets[ring / 2u];
+    return select(pair.xy, pair.zw, ring % 2u == 1u);
 }
 
 // A clipmap vertex (`[x, cell side, z]`, m) around the followed camera, whose position is the
 // mesh's translation (y: sea level): snapped to its ring's cells, displaced by every cascade at
-// the mip whose texel matches the cell, and bent down by the planet's curvature.
+// the mip whose texel matches the cell, and bent down by the planet's curvature. Positions are
+// taken relative to the placement's anchor (near the camera, each ring's lattice offset from it
+// known) so that they stay small and exact far from the world's origin (src/surface/origin.rs;
+// CPU mirror `clipmap::place_vertex_on`).
 fn place_vertex(local: vec3<f32>, instance_index: u32) -> SurfaceVertex {
-    let anchor = get_world_from_local(instance_index)[3].xyz;
+    let surface = get_world_from_local(instance_index)[3].xyz;
+    let anchor = material.anchor.xy;
+    let camera = surface.xz - anchor;
     let spacing = local.y;
-    let origin = floor(anchor.xz / spacing + 0.5) * spacing;
+    let lattice = ring_offset(spacing);
+    let origin = floor((camera - lattice) / spacing + 0.5) * spacing + lattice;
     let x0 = origin + local.xz;
 
     var displacement = vec3<f32>(0.0);
@@ -69,7 +95,7 @@ fn place_vertex(local: vec3<f32>, instance_index: u32) -> SurfaceVertex {
     for (var i = 0u; i < material.cascade_count; i += 1u) {
         let tile = material.tile_lengths[i];
         let lod = max(log2(spacing * material.fft_size / tile) + material.displacement_lod_bias, 0.0);
-        let uv = texture_coordinate(x0, tile, material.fft_size);
+        let uv = cascade_coordinate(x0, i, material.fft_size);
         // The lod differs between vertices: every level is read with a uniform index.
         let d = trilinear_any_lod(displacement_texture, uv, i, lod);
         displacement += d.xyz;
@@ -79,11 +105,12 @@ fn place_vertex(local: vec3<f32>, instance_index: u32) -> SurfaceVertex {
 
     var drop = 0.0;
     if material.planet_radius > 0.0 {
-        let d = x0 - anchor.xz;
+        let d = x0 - camera;
         drop = dot(d, d) / (2.0 * material.planet_radius);
     }
+    let world = anchor + x0;
     var out: SurfaceVertex;
-    out.world_position = vec3(x0.x + displacement.x, anchor.y + displacement.y - drop, x0.y + displacement.z);
+    out.world_position = vec3(world.x + displacement.x, surface.y + displacement.y - drop, world.y + displacement.z);
     out.lagrangian = x0;
     out.wave_height = displacement.y;
     out.normal = surface_normal(derivatives, cross_term);
@@ -132,8 +159,7 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
     var slopes = vec4<f32>(0.0);
     let top = f32(#{SLOPE_VARIANCE_LEVELS}u - 1u);
     for (var i = 0u; i < material.cascade_count; i += 1u) {
-        let tile = material.tile_lengths[i];
-        let uv = texture_coordinate(lagrangian, tile, material.fft_size);
+        let uv = cascade_coordinate(lagrangian, i, material.fft_size);
         let d = textureSample(derivatives_texture, surface_sampler, uv, i);
         let cross_term = textureSample(displacement_texture, surface_sampler, uv, i).w;
         hx += d.x;
@@ -153,7 +179,7 @@ fn sample_surface(lagrangian: vec2<f32>) -> SurfaceSample {
     }
     // Foam lives on one grid over the first cascade's tile (the summed surface repeats there).
     let foam_size = f32(textureDimensions(foam_texture).x);
-    let foam_uv = texture_coordinate(lagrangian, material.tile_lengths.x, foam_size);
+    let foam_uv = cascade_coordinate(lagrangian, 0u, foam_size);
     let foam = textureSample(foam_texture, surface_sampler, foam_uv, 0).x;
     var out: SurfaceSample;
     out.normal = surface_normal(vec4(hx, hz, dxx, dzz), dxz);

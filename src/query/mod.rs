@@ -114,7 +114,10 @@ impl OceanWaves {
         self.fields.as_deref()
     }
 
-    /// The water above `point` (world x, z in m) now: never blocks.
+    /// The water above `point` now: never blocks. `point` is in sea coordinates (x, z, m, in
+    /// `f64`): the world's unless the app moves its origin (a floating origin), whose
+    /// [`OceanOrigin::to_sea`](crate::surface::OceanOrigin::to_sea) converts a world position.
+    /// Exact at any distance from the origin (10⁶ m as at 0).
     pub fn sample(&mut self, point: DVec2) -> OceanWaterSample {
         self.sample_at(point, self.time)
     }

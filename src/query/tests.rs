@@ -224,3 +224,25 @@ fn a_multi_threaded_app_sampling_every_frame_never_hangs() {
         assert_eq!(finished_run, run);
     }
 }
+
+/// A thousand kilometres out (a whole number of the 150 m common period away) the queries
+/// answer what they answer near the origin: their positions are f64 sea coordinates.
+#[test]
+fn queries_a_thousand_kilometres_out_match_the_origin() {
+    let mut query = OceanWaveQuery::new(&OceanSea::new(&settings()));
+    let shift = DVec2::new(150.0 * 6667.0, -150.0 * 6667.0);
+    let time = 7.25;
+    for point in [DVec2::new(3.3, 4.4), DVec2::new(-71.2, 18.9)] {
+        let near = query.sample(point, time);
+        let far = query.sample(point + shift, time);
+        assert!((near.height - far.height).abs() < 1e-6, "{near:?} {far:?}");
+        assert!((near.normal - far.normal).length() < 1e-6);
+        assert!((near.source + shift - far.source).length() < 1e-6);
+    }
+    // Through a floating origin: a world position near Bevy's origin, the origin far out.
+    let origin = crate::surface::OceanOrigin { offset: shift };
+    let world = Vec3::new(3.3, 0.0, 4.4);
+    let far = query.sample(origin.to_sea(world), time);
+    let near = query.sample(DVec2::new(3.3, 4.4), time);
+    assert!((near.height - far.height).abs() < 1e-6);
+}

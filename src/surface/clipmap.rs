@@ -64,8 +64,14 @@ pub struct ClipmapMesh {
 /// Where the vertex shader draws a vertex for a camera at horizontal position `camera`: its
 /// level's origin, snapped to the level's cell size, plus its offset (undisplaced, m).
 pub fn place_vertex(vertex: [f32; 3], camera: Vec2) -> Vec2 {
+    place_vertex_on(vertex, camera, Vec2::ZERO)
+}
+
+/// [`place_vertex`] on a lattice offset by `lattice` (m): positions relative to a placement's
+/// anchor, whose ring offsets are [`crate::material::OceanPlacement::lattice_offsets`].
+pub fn place_vertex_on(vertex: [f32; 3], camera: Vec2, lattice: Vec2) -> Vec2 {
     let spacing = vertex[1];
-    let origin = ((camera / spacing) + Vec2::splat(0.5)).floor() * spacing;
+    let origin = (((camera - lattice) / spacing) + Vec2::splat(0.5)).floor() * spacing + lattice;
     origin + Vec2::new(vertex[0], vertex[2])
 }
 

@@ -16,6 +16,9 @@
 
 pub mod clipmap;
 pub mod demand;
+pub mod origin;
+
+pub use origin::OceanOrigin;
 
 use bevy::{
     asset::RenderAssetUsages,
@@ -122,11 +125,14 @@ impl Plugin for OceanSurfacePlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<OceanSurface>()
             .register_type::<OceanCamera>()
+            .register_type::<OceanOrigin>()
             .init_resource::<OceanDemand>()
+            .init_resource::<OceanOrigin>()
             .add_systems(
                 PostUpdate,
                 (
                     (
+                        origin::validate_ocean_origin,
                         build_ocean_surfaces,
                         follow_ocean_camera,
                         update_ocean_surface_bounds,
@@ -134,6 +140,7 @@ impl Plugin for OceanSurfacePlugin {
                         .chain()
                         .after(OceanSystems::Derive)
                         .before(TransformSystems::Propagate),
+                    origin::place_ocean_surfaces.after(TransformSystems::Propagate),
                     demand::decide_ocean_demand.after(VisibilitySystems::CheckVisibility),
                 ),
             );

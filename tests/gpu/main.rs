@@ -11,6 +11,7 @@ mod ceilings;
 mod debug_texture;
 mod foam;
 mod harness_tests;
+mod precision;
 mod probe;
 mod query;
 mod render;
