@@ -102,7 +102,7 @@ pub mod prelude {
         OceanClock, OceanImages, OceanRenderSystems, OceanTexturePrecision, OceanUpdatePolicy,
     };
     pub use crate::sky::OceanSky;
-    pub use crate::surface::{OceanCamera, OceanOrigin, OceanSurface};
+    pub use crate::surface::{OceanCamera, OceanExcludeCamera, OceanOrigin, OceanSurface};
 }
 
 pub use settings::OceanWarning;

@@ -22,6 +22,10 @@ pub struct Options {
     pub quality: Option<OceanQualityController>,
     /// The scene without the ocean (`--no-ocean`): the baseline.
     pub no_ocean: bool,
+    /// Players side by side in split screen (`--views`, 1 or 2).
+    pub views: u32,
+    /// A picture-in-picture view rendered to a texture (`--pip`).
+    pub picture_in_picture: bool,
 }
 
 /// The sky the demo starts with (`--sky`).
@@ -45,6 +49,8 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
         sky: SkyChoice::Atmosphere,
         quality: None,
         no_ocean: false,
+        views: 1,
+        picture_in_picture: false,
     };
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
@@ -115,6 +121,15 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
                 options.quality = Some(OceanQualityController::automatic(level, budget));
             }
             "--no-ocean" => options.no_ocean = true,
+            "--views" => {
+                let v = value("--views")?;
+                options.views = v
+                    .parse()
+                    .ok()
+                    .filter(|n| (1..=2).contains(n))
+                    .ok_or(format!("--views {v}: expected 1 or 2"))?;
+            }
+            "--pip" => options.picture_in_picture = true,
             "--sky" => {
                 options.sky = match value("--sky")?.as_str() {
                     "atmosphere" => SkyChoice::Atmosphere,
@@ -135,7 +150,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
                 return Err(format!(
                     "unknown argument {other} (use --frames N --screenshot PATH --size WxH \
                      --preset NAME --sky atmosphere|gradient|PATH --quality LEVEL --budget MS \
-                     --no-ocean)"
+                     --no-ocean --views 1|2 --pip)"
                 ));
             }
         }
@@ -186,6 +201,8 @@ mod tests {
             (&["--bogus"], "unknown argument --bogus"),
             (&["--quality", "insane"], "--quality insane: expected low"),
             (&["--budget", "0"], "--budget 0: expected milliseconds"),
+            (&["--views", "3"], "--views 3: expected 1 or 2"),
+            (&["--views", "two"], "--views two: expected 1 or 2"),
         ] {
             let error = args(list)
                 .err()
@@ -215,6 +232,9 @@ mod tests {
         let fixed = args(&["--quality", "Ultra"]).unwrap().quality.unwrap();
         assert!(!fixed.enabled);
         assert!(!args(&[]).unwrap().no_ocean);
+        let split = args(&["--views", "2", "--pip"]).unwrap();
+        assert!(split.views == 2 && split.picture_in_picture);
+        assert_eq!(args(&[]).unwrap().views, 1);
         let baseline = args(&["--no-ocean", "--sky", "gradient"]).unwrap();
         assert!(baseline.no_ocean && baseline.sky == SkyChoice::Gradient);
     }

@@ -11,6 +11,8 @@ use bevy::{
 use bevy_egui::input::EguiWantsInput;
 use bevy_ocean::prelude::*;
 
+use crate::views::{Player, PrimaryWindowQuery, player_under_cursor};
+
 /// The orbit camera's state: it looks at `focus` from `radius` metres at `yaw`/`pitch`.
 #[derive(Component, Clone, Copy, Debug)]
 pub struct PanOrbit {
@@ -40,7 +42,8 @@ impl PanOrbit {
     reason = "the camera reads every input device and the water under it"
 )]
 pub fn pan_orbit_camera(
-    mut cameras: Query<(&mut PanOrbit, &mut Transform)>,
+    mut cameras: Query<(&mut PanOrbit, &mut Transform, &Camera, Option<&Player>)>,
+    window: PrimaryWindowQuery,
     buttons: Res<ButtonInput<MouseButton>>,
     keys: Res<ButtonInput<KeyCode>>,
     motion: Res<AccumulatedMouseMotion>,
@@ -59,7 +62,17 @@ pub fn pan_orbit_camera(
         .is_none_or(|e| !e.wants_any_keyboard_input());
     let dt = time.delta_secs();
     let pinched: f32 = pinch.read().map(|p| p.0).sum();
-    for (mut orbit, mut transform) in &mut cameras {
+    // In split screen the input drives the player whose half is under the cursor.
+    let player = |p: Option<&Player>| p.map_or(0, |p| p.0);
+    let active = player_under_cursor(
+        window.single().ok(),
+        cameras
+            .iter()
+            .map(|(_, _, camera, p)| (player(p), camera.physical_viewport_rect())),
+    );
+    for (mut orbit, mut transform, _, p) in &mut cameras {
+        let driven = player(p) == active;
+        let (pointer_free, keys_free) = (pointer_free && driven, keys_free && driven);
         let mut orbit_delta = Vec2::ZERO;
         let mut pan_delta = Vec2::ZERO;
         let mut zoom = 0.0;

@@ -10,8 +10,13 @@
 //!
 //! `cargo run --release --example demo -- --frames 120 --screenshot demo.png [--size 1280x720]
 //! [--preset storm] [--sky atmosphere|gradient|PATH] [--quality low|medium|high|ultra]
-//! [--budget MS] [--no-ocean]` renders 120 frames headless, panel included, and writes the last
-//! one.
+//! [--budget MS] [--no-ocean] [--views 2] [--pip]` renders 120 frames headless, panel included,
+//! and writes the last one.
+//!
+//! `--views 2` splits the screen between two players, each orbiting on their own (the mouse and
+//! keys drive the one under the cursor), 2 km apart on the same sea; `--pip` adds a chart view
+//! from 400 m above the first, rendered to a texture and shown in an egui window. Every camera
+//! draws its own ocean surface, refined around itself; the simulation is shared.
 //!
 //! `--no-ocean` draws the same scene without the ocean, as a baseline to measure the ocean
 //! against: the camera, the sky of `--sky` (through bevy_ocean's sky plugin alone, so it is set
@@ -21,19 +26,21 @@
 //! have no effect).
 //!
 //! Files: `main.rs` (the app and its headless run), `args.rs` (the command line), `scene.rs`
-//! (the scene and its window), `camera.rs` (the pan-orbit camera), `sky.rs` (the start sky).
+//! (the scene and its window), `camera.rs` (the pan-orbit camera), `sky.rs` (the start sky),
+//! `views.rs` (split screen and the picture in picture).
 
 mod args;
 mod camera;
 mod scene;
 mod sky;
+mod views;
 
 use bevy::{
     diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin},
     prelude::*,
     render::diagnostic::RenderDiagnosticsPlugin,
 };
-use bevy_egui::{EguiPlugin, EguiPrimaryContextPass, input::EguiWantsInput};
+use bevy_egui::{EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, input::EguiWantsInput};
 use bevy_ocean::{
     headless::{self, HeadlessRun},
     prelude::*,
@@ -43,6 +50,7 @@ use bevy_ocean::{
 use args::{Options, parse_args};
 use scene::Scene;
 use sky::StartSky;
+use views::DemoViews;
 
 fn main() -> std::process::ExitCode {
     let options = match parse_args(std::env::args().skip(1)) {
@@ -115,12 +123,40 @@ pub fn build_app(options: &Options) -> App {
     }
     // The Scene window is drawn with or without the ocean's panel (`--no-ocean`).
     bevy_ocean::gui::order_egui_after_post_processing(&mut app);
+    let views = DemoViews {
+        players: options.views,
+        picture_in_picture: options.picture_in_picture,
+    };
+    if views.players > 1 {
+        // egui goes on a camera of its own over the whole window (`views::ui_camera`).
+        app.world_mut()
+            .resource_mut::<EguiGlobalSettings>()
+            .auto_create_primary_context = false;
+    }
     app.insert_resource(StartSky(sky))
+        .insert_resource(views)
         .init_resource::<Scene>()
         .add_systems(Startup, scene::setup)
-        .add_systems(Update, (camera::pan_orbit_camera, quit_on_escape))
-        .add_systems(EguiPrimaryContextPass, scene::scene_window)
-        .add_systems(PostUpdate, scene::apply_scene);
+        .add_systems(
+            Update,
+            (
+                camera::pan_orbit_camera,
+                quit_on_escape,
+                views::follow_first_player.after(camera::pan_orbit_camera),
+            ),
+        )
+        .add_systems(
+            EguiPrimaryContextPass,
+            (scene::scene_window, views::picture_window),
+        )
+        .add_systems(
+            PostUpdate,
+            (
+                scene::apply_scene,
+                views::apply_scene_to_picture,
+                views::lay_out_split_screen.before(bevy::camera::CameraUpdateSystems),
+            ),
+        );
     app
 }
 
@@ -259,6 +295,58 @@ mod tests {
             "no panel drawn: mean difference {inside:.1} ({})",
             path.display()
         );
+        let _ = std::fs::remove_file(&path);
+    }
+
+    /// Split screen with a picture in picture: every camera has its own surface and both halves
+    /// show the sky over the sea.
+    #[test]
+    fn the_demo_splits_the_screen_and_shows_a_picture_in_picture() {
+        use bevy_ocean::surface::{OceanViewSurface, OceanViews};
+        let path =
+            std::env::temp_dir().join(format!("bevy_ocean_demo_split_{}.png", std::process::id()));
+        let options = args(&[
+            "--frames",
+            "6",
+            "--screenshot",
+            path.to_str().unwrap(),
+            "--size",
+            "320x180",
+            "--sky",
+            "gradient",
+            "--views",
+            "2",
+            "--pip",
+        ])
+        .unwrap();
+        let mut app = build_app(&options);
+        app.world_mut().resource_mut::<OceanEguiState>().open = false;
+        run_headless(&mut app, &options).unwrap();
+        let world = app.world_mut();
+        let views = world.resource::<OceanViews>().cameras.clone();
+        assert_eq!(views.len(), 3, "two players and the chart view");
+        let mut surfaces = world.query::<&OceanViewSurface>();
+        let mut cameras: Vec<_> = surfaces.iter(world).map(|v| v.camera).collect();
+        cameras.sort();
+        let mut others = views[1..].to_vec();
+        others.sort();
+        assert_eq!(
+            cameras, others,
+            "a surface of its own for every view but the first"
+        );
+        let image = image::open(&path).expect("the screenshot").to_rgba8();
+        // Each half: sky above, sea below, not one colour.
+        for (half, x) in [("left", 80), ("right", 240)] {
+            let luma: Vec<f64> = (0..180)
+                .map(|y| {
+                    let p = image.get_pixel(x, y);
+                    0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])
+                })
+                .collect();
+            let spread = luma.iter().copied().fold(f64::MIN, f64::max)
+                - luma.iter().copied().fold(f64::MAX, f64::min);
+            assert!(spread > 10.0, "{half} half is flat: luma spread {spread}");
+        }
         let _ = std::fs::remove_file(&path);
     }
 

@@ -14,7 +14,11 @@ use bevy::{
 use bevy_egui::{EguiContexts, egui};
 use bevy_ocean::{headless, prelude::*};
 
-use crate::{camera::PanOrbit, sky::StartSky};
+use crate::{
+    camera::PanOrbit,
+    sky::StartSky,
+    views::{self, DemoViews, Player},
+};
 
 /// The scene around the ocean, edited in the "Scene" window.
 #[derive(Resource, Clone, Debug, PartialEq)]
@@ -80,6 +84,8 @@ pub fn setup(
     scene: Res<Scene>,
     sky: Res<StartSky>,
     ocean: Option<Res<OceanSea>>,
+    views: Res<DemoViews>,
+    mut images: ResMut<Assets<Image>>,
 ) {
     // Without `OceanPlugin` (`--no-ocean`) there is no sea to draw.
     if ocean.is_some() {
@@ -92,20 +98,40 @@ pub fn setup(
         pitch: 0.12,
     };
     debug!("camera orbit radius {:.2} m", orbit.radius);
-    let mut camera = commands.spawn((
-        Camera3d::default(),
-        OceanCamera,
-        sky.0.clone(),
-        Exposure {
-            ev100: scene.exposure,
-        },
-        scene.tonemapping,
-        Bloom::NATURAL,
-        orbit.transform(),
-        orbit,
-    ));
-    if let Some(headless) = headless {
-        camera.insert(headless.render_target());
+    let orbits = [orbit, views::second_player_orbit()];
+    for (player, orbit) in orbits.into_iter().take(views.players as usize).enumerate() {
+        let mut camera = commands.spawn((
+            Camera3d::default(),
+            Camera {
+                order: player as isize,
+                ..default()
+            },
+            sky.0.clone(),
+            Exposure {
+                ev100: scene.exposure,
+            },
+            scene.tonemapping,
+            Bloom::NATURAL,
+            orbit.transform(),
+            orbit,
+            Player(player as u32),
+            Name::new(format!("player {}", player + 1)),
+        ));
+        if player == 0 {
+            camera.insert(OceanCamera);
+        }
+        if let Some(headless) = &headless {
+            camera.insert(headless.render_target());
+        }
+    }
+    if views.players > 1 {
+        let mut ui = commands.spawn(views::ui_camera());
+        if let Some(headless) = &headless {
+            ui.insert(headless.render_target());
+        }
+    }
+    if views.picture_in_picture {
+        commands.spawn((views::picture_camera(&mut images, &scene), sky.0.clone()));
     }
     commands.spawn((
         Sun,

@@ -59,7 +59,7 @@ use crate::{
     settings::{OceanRange, OceanSettings, ranges},
     sim::{OceanClock, OceanImages, OceanPassTiming, OceanTexturePrecision},
     sky::OceanSky,
-    surface::OceanSurface,
+    surface::{OceanSurface, OceanViews},
 };
 
 /// The ocean's egui panel (see the module docs). Adds `EguiPlugin`, Bevy's frame-time and
@@ -166,7 +166,7 @@ fn toggle_ocean_panel(keys: Res<ButtonInput<KeyCode>>, mut state: ResMut<OceanEg
 
 /// Resources the panel reads.
 #[derive(bevy::ecs::system::SystemParam)]
-struct PanelInputs<'w> {
+struct PanelInputs<'w, 's> {
     diagnostics: Res<'w, DiagnosticsStore>,
     sea: Res<'w, OceanSea>,
     clock: Res<'w, OceanClock>,
@@ -174,6 +174,8 @@ struct PanelInputs<'w> {
     limits: Option<Res<'w, OceanDeviceLimits>>,
     precision: Option<Res<'w, OceanTexturePrecision>>,
     time_strategy: Option<Res<'w, TimeUpdateStrategy>>,
+    views: Option<Res<'w, OceanViews>>,
+    cameras: Query<'w, 's, (&'static Camera, Option<&'static Name>)>,
 }
 
 /// The panel.

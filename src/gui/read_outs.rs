@@ -56,7 +56,37 @@ pub(super) fn performance(ui: &mut Ui, inputs: &PanelInputs) {
                     }
                 });
         }
+        views(ui, inputs);
     });
+}
+
+/// With more than one view: what each costs beside the shared simulation, one clipmap drawn
+/// over its viewport's pixels, and the cascades it needs (the simulation updates their union).
+fn views(ui: &mut Ui, inputs: &PanelInputs) {
+    let Some(views) = inputs.views.as_deref().filter(|v| v.cameras.len() > 1) else {
+        return;
+    };
+    ui.label(format!(
+        "{} views: each draws its own surface, the simulation is shared",
+        views.cameras.len()
+    ));
+    egui::Grid::new("ocean_views")
+        .num_columns(3)
+        .show(ui, |ui| {
+            for (i, camera) in views.cameras.iter().enumerate() {
+                let Ok((c, name)) = inputs.cameras.get(*camera) else {
+                    continue;
+                };
+                ui.label(name.map_or_else(|| format!("camera {camera}"), ToString::to_string));
+                ui.label(
+                    c.physical_viewport_size()
+                        .map_or("size unknown".into(), |s| format!("{}×{} px", s.x, s.y)),
+                );
+                let cascades = views.cascades.get(i).copied().unwrap_or(0);
+                ui.label(format!("{} cascade(s)", cascades.count_ones()));
+                ui.end_row();
+            }
+        });
 }
 
 /// One row of the sea state section: a label, its value and, for the figures that follow a

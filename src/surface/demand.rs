@@ -4,7 +4,8 @@
 //! Takes the [`OceanUpdatePolicy`], the [`OceanSea`] (its significant wave height and each
 //! cascade's longest wave), the [`OceanSurface`] entities and the cameras (their visible
 //! entities, height above the sea, projection and viewport) and produces whether the GPU passes
-//! run this frame and which cascades they update. A cascade is needed when, for some camera
+//! run this frame and which cascades they update (the union of the views' needs), and each
+//! view's own in [`OceanViews::cascades`]. A cascade is needed when, for some camera
 //! that sees a surface, its longest wave spans at least [`UNRESOLVED_PIXELS`] pixels at the
 //! nearest water that camera can see ([`pixel_footprint`]): below the screen's Nyquist limit a
 //! wave is only its mip average, which the cascade's last state still shows.
@@ -13,7 +14,7 @@ use std::any::TypeId;
 
 use bevy::{camera::visibility::VisibleEntities, prelude::*};
 
-use super::OceanSurface;
+use super::{OceanSurface, OceanViewSurface, OceanViews};
 use crate::{
     sea::OceanSea,
     settings::MAX_CASCADES,
@@ -76,26 +77,35 @@ pub fn resolved_cascades(longest_wavelengths: &[f64], footprint: f64, skip: bool
     cascades
 }
 
+/// A drawn surface: an [`OceanSurface`] or one of its [`OceanViewSurface`]s.
+type AnySurface = Or<(With<OceanSurface>, With<OceanViewSurface>)>;
+
 /// Decides [`OceanDemand`] from the policy and what the active cameras see. Cameras only: a
 /// light's shadow view also marks the surface visible, and shadows of an unseen sea need no
 /// simulation.
 pub fn decide_ocean_demand(
     policy: Option<Res<OceanUpdatePolicy>>,
     sea: Res<OceanSea>,
-    surfaces: Query<(Entity, &GlobalTransform), With<OceanSurface>>,
+    surfaces: Query<(Entity, &GlobalTransform), AnySurface>,
     cameras: Query<(
+        Entity,
         &Camera,
         &VisibleEntities,
         &GlobalTransform,
         Option<&Projection>,
     )>,
     mut demand: ResMut<OceanDemand>,
+    mut views: ResMut<OceanViews>,
+    mut per_view: Local<Vec<u32>>,
 ) {
     let policy = policy.as_deref().copied().unwrap_or_default();
     let mut simulate = policy == OceanUpdatePolicy::Always || surfaces.is_empty();
+    let skip = sea.settings.skip_unresolved_cascades;
+    per_view.clear();
+    per_view.resize(views.cameras.len(), 0);
     // The smallest pixel footprint at the nearest visible water over all cameras, m.
     let mut footprint = f64::INFINITY;
-    for (camera, visible, transform, projection) in &cameras {
+    for (entity, camera, visible, transform, projection) in &cameras {
         if !camera.is_active {
             continue;
         }
@@ -119,23 +129,21 @@ pub fn decide_ocean_demand(
             _ => OceanProjection::Other,
         };
         let height = f64::from(transform.translation().y - surface_y);
-        footprint = footprint.min(pixel_footprint(
-            height,
-            sea.continuous_wave_height,
-            projection,
-            pixels,
-        ));
+        let own = pixel_footprint(height, sea.continuous_wave_height, projection, pixels);
+        footprint = footprint.min(own);
+        if let Some(i) = views.cameras.iter().position(|c| *c == entity) {
+            per_view[i] = resolved_cascades(&sea.longest_wavelengths, own, skip);
+        }
     }
     let decided = OceanDemand {
         simulate,
-        cascades: resolved_cascades(
-            &sea.longest_wavelengths,
-            footprint,
-            sea.settings.skip_unresolved_cascades,
-        ),
+        cascades: resolved_cascades(&sea.longest_wavelengths, footprint, skip),
     };
     if *demand != decided {
         *demand = decided;
+    }
+    if views.cascades != *per_view {
+        views.cascades.clone_from(&per_view);
     }
 }
 

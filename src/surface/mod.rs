@@ -17,8 +17,10 @@
 pub mod clipmap;
 pub mod demand;
 pub mod origin;
+pub mod views;
 
 pub use origin::OceanOrigin;
+pub use views::{OceanExcludeCamera, OceanViewSurface, OceanViews};
 
 use bevy::{
     asset::RenderAssetUsages,
@@ -26,6 +28,7 @@ use bevy::{
         primitives::Aabb,
         visibility::{NoAutoAabb, VisibilitySystems},
     },
+    light::SimulationLightSystems,
     mesh::{Indices, PrimitiveTopology},
     prelude::*,
 };
@@ -112,11 +115,23 @@ impl OceanSurface {
     }
 }
 
-/// Marks the camera the ocean surfaces follow and refine around. Without it they follow the
+/// Marks the primary view: the camera the [`OceanSurface`] entities themselves follow (every
+/// other view camera gets an [`OceanViewSurface`] of its own, see [`views`]). Without it, the
 /// active 3D camera of lowest order.
 #[derive(Component, Clone, Copy, Debug, Default, Reflect)]
 #[reflect(Component, Default)]
 pub struct OceanCamera;
+
+/// Ordering of the surface systems in `PostUpdate`.
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub enum OceanSurfaceSystems {
+    /// Builds the meshes, decides the views, spawns their surfaces and moves every surface
+    /// onto its camera (before transform propagation).
+    Place,
+    /// Keeps each camera's own surfaces in its visible entities (after Bevy's visibility and
+    /// light visibility checks); the demand is decided after it.
+    Visibility,
+}
 
 /// Adds the surface systems. Added by [`crate::OceanPlugin`].
 pub struct OceanSurfacePlugin;
@@ -126,22 +141,42 @@ impl Plugin for OceanSurfacePlugin {
         app.register_type::<OceanSurface>()
             .register_type::<OceanCamera>()
             .register_type::<OceanOrigin>()
+            .register_type::<OceanExcludeCamera>()
+            .register_type::<OceanViewSurface>()
             .init_resource::<OceanDemand>()
             .init_resource::<OceanOrigin>()
+            .init_resource::<OceanViews>()
+            .configure_sets(
+                PostUpdate,
+                (
+                    OceanSurfaceSystems::Place
+                        .after(OceanSystems::Derive)
+                        .before(TransformSystems::Propagate),
+                    OceanSurfaceSystems::Visibility
+                        .after(VisibilitySystems::CheckVisibility)
+                        .after(SimulationLightSystems::CheckLightVisibility),
+                ),
+            )
             .add_systems(
                 PostUpdate,
                 (
                     (
                         origin::validate_ocean_origin,
                         build_ocean_surfaces,
-                        follow_ocean_camera,
+                        views::decide_ocean_views,
                         update_ocean_surface_bounds,
+                        views::sync_ocean_view_surfaces,
+                        views::follow_ocean_cameras,
                     )
                         .chain()
-                        .after(OceanSystems::Derive)
-                        .before(TransformSystems::Propagate),
+                        .in_set(OceanSurfaceSystems::Place),
                     origin::place_ocean_surfaces.after(TransformSystems::Propagate),
-                    demand::decide_ocean_demand.after(VisibilitySystems::CheckVisibility),
+                    (
+                        views::keep_each_views_own_surfaces,
+                        demand::decide_ocean_demand,
+                    )
+                        .chain()
+                        .in_set(OceanSurfaceSystems::Visibility),
                 ),
             );
     }
@@ -175,27 +210,6 @@ pub fn build_ocean_surfaces(
         entity.insert((Mesh3d(meshes.add(validated.mesh())), NoAutoAabb));
         if !has_material {
             entity.insert(MeshMaterial3d(materials.add(OceanMaterial::default())));
-        }
-    }
-}
-
-/// Moves every surface horizontally onto the followed camera (keeping its sea level).
-pub fn follow_ocean_camera(
-    cameras: Query<(&Camera, &GlobalTransform, Has<OceanCamera>), With<Camera3d>>,
-    mut surfaces: Query<&mut Transform, With<OceanSurface>>,
-) {
-    let followed = cameras
-        .iter()
-        .filter(|(camera, _, _)| camera.is_active)
-        .min_by_key(|(camera, _, marked)| (!marked, camera.order))
-        .map(|(_, transform, _)| transform.translation());
-    let Some(position) = followed else {
-        return;
-    };
-    for mut transform in &mut surfaces {
-        if transform.translation.x != position.x || transform.translation.z != position.z {
-            transform.translation.x = position.x;
-            transform.translation.z = position.z;
         }
     }
 }

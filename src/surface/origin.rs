@@ -22,7 +22,7 @@
 
 use bevy::{math::DVec2, prelude::*};
 
-use super::OceanSurface;
+use super::{OceanSurface, OceanViewSurface};
 use crate::{
     material::{OceanMaterial, OceanPlacement},
     sea::OceanSea,
@@ -74,7 +74,8 @@ pub fn validate_ocean_origin(mut origin: ResMut<OceanOrigin>, mut last: Local<Op
 }
 
 /// Writes each surface's [`OceanPlacement`] into its material when it changes (the camera
-/// crossed an anchor cell, the origin moved, the tiles changed). A material shared by several
+/// crossed an anchor cell, the origin moved, the tiles changed): the [`OceanSurface`]s' and
+/// every [`OceanViewSurface`]'s (which has a material of its own). A material shared by several
 /// surfaces is placed by the first: the others still sample the right sea (a placement is
 /// correct for any camera), with the precision of their distance to its anchor.
 pub fn place_ocean_surfaces(
@@ -85,12 +86,23 @@ pub fn place_ocean_surfaces(
         &GlobalTransform,
         &MeshMaterial3d<OceanMaterial>,
     )>,
+    view_surfaces: Query<(
+        &OceanViewSurface,
+        &GlobalTransform,
+        &MeshMaterial3d<OceanMaterial>,
+    )>,
     mut materials: ResMut<Assets<OceanMaterial>>,
     mut placed: Local<Vec<AssetId<OceanMaterial>>>,
 ) {
     placed.clear();
     let tiles: Vec<f64> = sea.bands.iter().map(|b| b.tile_length).collect();
-    for (surface, transform, material) in &surfaces {
+    let views = view_surfaces
+        .iter()
+        .filter_map(|(view, transform, material)| {
+            let (surface, _, _) = surfaces.get(view.source).ok()?;
+            Some((surface, transform, material))
+        });
+    for (surface, transform, material) in surfaces.iter().chain(views) {
         let id = material.id();
         if placed.contains(&id) {
             continue;

@@ -17,3 +17,4 @@ mod query;
 mod render;
 mod simulation;
 mod stress;
+mod views;
