@@ -26,6 +26,7 @@ use super::{OceanSurface, OceanViewSurface};
 use crate::{
     material::{OceanMaterial, OceanPlacement},
     sea::OceanSea,
+    settings::MAX_CASCADES,
 };
 
 /// The sea coordinates of Bevy's world origin: sea = world + `offset` (horizontal, m).
@@ -95,7 +96,11 @@ pub fn place_ocean_surfaces(
     mut placed: Local<Vec<AssetId<OceanMaterial>>>,
 ) {
     placed.clear();
-    let tiles: Vec<f64> = sea.bands.iter().map(|b| b.tile_length).collect();
+    let mut tiles = [0.0; MAX_CASCADES];
+    for (tile, band) in tiles.iter_mut().zip(&sea.bands) {
+        *tile = band.tile_length;
+    }
+    let tiles = &tiles[..sea.bands.len().min(MAX_CASCADES)];
     let views = view_surfaces
         .iter()
         .filter_map(|(view, transform, material)| {
@@ -118,7 +123,7 @@ pub fn place_ocean_surfaces(
             origin.offset,
             layout.base_spacing,
             layout.levels,
-            &tiles,
+            tiles,
         );
         if materials.get(id).is_some_and(|m| m.placement != placement)
             && let Some(mut m) = materials.get_mut(id)

@@ -286,7 +286,12 @@ pub fn keep_each_views_own_surfaces(
         }
     };
     let keep = |camera: Entity, entity: &Entity| belongs(camera, *entity).unwrap_or(true);
+    // With one view (no view surfaces) the primary keeps everything: not scanned.
+    let scan = |camera: Entity| !view_surfaces.is_empty() || primary != Some(camera);
     for (camera, mut visible) in &mut cameras {
+        if !scan(camera) {
+            continue;
+        }
         if visible
             .get(TypeId::of::<Mesh3d>())
             .iter()
@@ -299,9 +304,10 @@ pub fn keep_each_views_own_surfaces(
     }
     for mut light in &mut lights {
         let foreign = light.entities.iter().any(|(camera, cascades)| {
-            cascades
-                .iter()
-                .any(|c| c.entities.iter().any(|e| !keep(*camera, e)))
+            scan(*camera)
+                && cascades
+                    .iter()
+                    .any(|c| c.entities.iter().any(|e| !keep(*camera, e)))
         });
         if foreign {
             for (camera, cascades) in &mut light.entities {
