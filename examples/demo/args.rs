@@ -26,6 +26,8 @@ pub struct Options {
     pub views: u32,
     /// A picture-in-picture view rendered to a texture (`--pip`).
     pub picture_in_picture: bool,
+    /// Start with the Ocean panel hidden (`--hide-panel`; F1 shows it).
+    pub hide_panel: bool,
 }
 
 /// The sky the demo starts with (`--sky`).
@@ -51,6 +53,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
         no_ocean: false,
         views: 1,
         picture_in_picture: false,
+        hide_panel: false,
     };
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
@@ -130,6 +133,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
                     .ok_or(format!("--views {v}: expected 1 or 2"))?;
             }
             "--pip" => options.picture_in_picture = true,
+            "--hide-panel" => options.hide_panel = true,
             "--sky" => {
                 options.sky = match value("--sky")?.as_str() {
                     "atmosphere" => SkyChoice::Atmosphere,
@@ -150,7 +154,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
                 return Err(format!(
                     "unknown argument {other} (use --frames N --screenshot PATH --size WxH \
                      --preset NAME --sky atmosphere|gradient|PATH --quality LEVEL --budget MS \
-                     --no-ocean --views 1|2 --pip)"
+                     --no-ocean --views 1|2 --pip --hide-panel)"
                 ));
             }
         }
@@ -232,8 +236,8 @@ mod tests {
         let fixed = args(&["--quality", "Ultra"]).unwrap().quality.unwrap();
         assert!(!fixed.enabled);
         assert!(!args(&[]).unwrap().no_ocean);
-        let split = args(&["--views", "2", "--pip"]).unwrap();
-        assert!(split.views == 2 && split.picture_in_picture);
+        let split = args(&["--views", "2", "--pip", "--hide-panel"]).unwrap();
+        assert!(split.views == 2 && split.picture_in_picture && split.hide_panel);
         assert_eq!(args(&[]).unwrap().views, 1);
         let baseline = args(&["--no-ocean", "--sky", "gradient"]).unwrap();
         assert!(baseline.no_ocean && baseline.sky == SkyChoice::Gradient);

@@ -10,8 +10,8 @@
 //!
 //! `cargo run --release --example demo -- --frames 120 --screenshot demo.png [--size 1280x720]
 //! [--preset storm] [--sky atmosphere|gradient|PATH] [--quality low|medium|high|ultra]
-//! [--budget MS] [--no-ocean] [--views 2] [--pip]` renders 120 frames headless, panel included,
-//! and writes the last one.
+//! [--budget MS] [--no-ocean] [--views 2] [--pip] [--hide-panel]` renders 120 frames headless,
+//! panel included unless hidden, and writes the last one.
 //!
 //! `--views 2` splits the screen between two players, each orbiting on their own (the mouse and
 //! keys drive the one under the cursor), 2 km apart on the same sea; `--pip` adds a chart view
@@ -120,6 +120,11 @@ pub fn build_app(options: &Options) -> App {
         }
         app.insert_resource(settings)
             .add_plugins((OceanPlugin, OceanEguiPlugin));
+        if options.hide_panel {
+            app.world_mut()
+                .resource_mut::<bevy_ocean::gui::OceanEguiState>()
+                .open = false;
+        }
     }
     // The Scene window is drawn with or without the ocean's panel (`--no-ocean`).
     bevy_ocean::gui::order_egui_after_post_processing(&mut app);
