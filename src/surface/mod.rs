@@ -11,14 +11,20 @@
 //! position.
 //!
 //! The surface's `Transform` gives the sea level (its y); x and z are overwritten every frame,
-//! rotation and scale are ignored. What the cameras see of the surfaces also decides what the
-//! simulation computes ([`demand`]).
+//! rotation and scale are ignored. Every other camera gets a surface of its own ([`views`]), and
+//! the shaders sample the sea relative to an anchor near the camera, exact far from the origin
+//! ([`origin`]). What the cameras see of the surfaces also decides what the simulation computes
+//! ([`demand`]).
 
+#[cfg(feature = "big_space")]
+pub mod big_space_origin;
 pub mod clipmap;
 pub mod demand;
 pub mod origin;
 pub mod views;
 
+#[cfg(feature = "big_space")]
+pub use big_space_origin::OceanBigSpacePlugin;
 pub use origin::OceanOrigin;
 pub use views::{OceanExcludeCamera, OceanViewSurface, OceanViews};
 
@@ -125,9 +131,12 @@ pub struct OceanCamera;
 /// Ordering of the surface systems in `PostUpdate`.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum OceanSurfaceSystems {
-    /// Builds the meshes, decides the views, spawns their surfaces and moves every surface
-    /// onto its camera (before transform propagation).
+    /// Builds the meshes, decides the views and spawns their surfaces (before transform
+    /// propagation).
     Place,
+    /// Moves every surface onto its camera's position of this frame and writes the materials'
+    /// placements (after transform propagation, before the visibility checks).
+    Follow,
     /// Keeps each camera's own surfaces in its visible entities (after Bevy's visibility and
     /// light visibility checks); the demand is decided after it.
     Visibility,
@@ -152,6 +161,9 @@ impl Plugin for OceanSurfacePlugin {
                     OceanSurfaceSystems::Place
                         .after(OceanSystems::Derive)
                         .before(TransformSystems::Propagate),
+                    OceanSurfaceSystems::Follow
+                        .after(TransformSystems::Propagate)
+                        .before(VisibilitySystems::CheckVisibility),
                     OceanSurfaceSystems::Visibility
                         .after(VisibilitySystems::CheckVisibility)
                         .after(SimulationLightSystems::CheckLightVisibility),
@@ -166,11 +178,12 @@ impl Plugin for OceanSurfacePlugin {
                         views::decide_ocean_views,
                         update_ocean_surface_bounds,
                         views::sync_ocean_view_surfaces,
-                        views::follow_ocean_cameras,
                     )
                         .chain()
                         .in_set(OceanSurfaceSystems::Place),
-                    origin::place_ocean_surfaces.after(TransformSystems::Propagate),
+                    (views::follow_ocean_cameras, origin::place_ocean_surfaces)
+                        .chain()
+                        .in_set(OceanSurfaceSystems::Follow),
                     (
                         views::keep_each_views_own_surfaces,
                         demand::decide_ocean_demand,

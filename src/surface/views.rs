@@ -319,15 +319,31 @@ pub fn keep_each_views_own_surfaces(
     }
 }
 
-/// Moves every surface horizontally onto its camera (keeping its sea level): the
-/// [`OceanSurface`]s onto the primary view, each [`OceanViewSurface`] onto its own.
+/// What a [`Followed`] query yields.
+type FollowedItem<'a> = (Mut<'a, Transform>, Mut<'a, GlobalTransform>, bool);
+
+/// A 3D camera (no surface: the surfaces' transforms are written beside the cameras' reads).
+type NotASurface = (
+    With<Camera3d>,
+    Without<OceanSurface>,
+    Without<OceanViewSurface>,
+);
+
+/// A surface as [`follow_ocean_cameras`] moves it.
+type Followed<'a> = (&'a mut Transform, &'a mut GlobalTransform, Has<ChildOf>);
+
+/// Moves every surface horizontally onto its camera's position of this frame (keeping its sea
+/// level): the [`OceanSurface`]s onto the primary view, each [`OceanViewSurface`] onto its own.
+/// Runs after transform propagation and writes the `GlobalTransform` of a surface without a
+/// parent too, so the surface, its placement and the camera agree within the frame (also in the
+/// frame where a floating origin re-centres the world).
 pub fn follow_ocean_cameras(
     views: Res<OceanViews>,
-    cameras: Query<&GlobalTransform, With<Camera3d>>,
-    mut surfaces: Query<&mut Transform, With<OceanSurface>>,
-    mut view_surfaces: Query<(&OceanViewSurface, &mut Transform), Without<OceanSurface>>,
+    cameras: Query<&GlobalTransform, NotASurface>,
+    mut surfaces: Query<Followed, (With<OceanSurface>, Without<OceanViewSurface>)>,
+    mut view_surfaces: Query<(&OceanViewSurface, Followed), Without<OceanSurface>>,
 ) {
-    let follow = |transform: &mut Mut<Transform>, camera: Entity| {
+    let follow = |(mut transform, mut global, parented): FollowedItem, camera: Entity| {
         let Ok(camera) = cameras.get(camera) else {
             return;
         };
@@ -335,15 +351,18 @@ pub fn follow_ocean_cameras(
         if transform.translation.x != p.x || transform.translation.z != p.z {
             transform.translation.x = p.x;
             transform.translation.z = p.z;
+            if !parented {
+                *global = GlobalTransform::from(transform.compute_affine());
+            }
         }
     };
     if let Some(primary) = views.primary() {
-        for mut transform in &mut surfaces {
-            follow(&mut transform, primary);
+        for surface in &mut surfaces {
+            follow(surface, primary);
         }
     }
-    for (view, mut transform) in &mut view_surfaces {
-        follow(&mut transform, view.camera);
+    for (view, surface) in &mut view_surfaces {
+        follow(surface, view.camera);
     }
 }
 

@@ -115,6 +115,17 @@ impl View {
     /// Renders from world (x, z) `camera` with the world's origin at sea position `origin`,
     /// showing `debug`; returns rgb per pixel.
     fn render(&mut self, camera: Vec2, origin: DVec2, debug: OceanDebugView) -> Vec<[f32; 3]> {
+        self.render_frames(camera, origin, debug, 3)
+    }
+
+    /// [`Self::render`] after `frames` frames (1: the first frame that sees the change).
+    fn render_frames(
+        &mut self,
+        camera: Vec2,
+        origin: DVec2,
+        debug: OceanDebugView,
+        frames: u32,
+    ) -> Vec<[f32; 3]> {
         let world = self.app.app.world_mut();
         world.resource_mut::<OceanOrigin>().offset = origin;
         // The camera's world matrix is set exactly (axis-aligned, looking down): a Transform's
@@ -133,7 +144,7 @@ impl View {
                 .unwrap()
                 .debug_view = debug;
         }
-        self.app.step(3);
+        self.app.step(frames);
         assert!(
             self.app.render_errors().is_empty(),
             "{:?}",
@@ -192,6 +203,15 @@ fn the_sea_a_thousand_kilometres_out_is_the_sea_at_the_origin() {
     assert!(
         largest_difference(&near, &moved_origin) > 0.05,
         "the shifted origin shows another part of the sea"
+    );
+    // The frame a floating origin re-centres the world (the camera moves back by Δ and the
+    // origin forward by Δ in one frame) already shows the same sea: nothing lags a frame.
+    view.render(NEAR + shift, DVec2::ZERO, OceanDebugView::Height);
+    let recentred = heights(&view.render_frames(NEAR, shift.as_dvec2(), OceanDebugView::Height, 1));
+    let worst_recentred = largest_difference(&moved_camera, &recentred);
+    assert!(
+        worst_recentred < 1e-3,
+        "the re-centring frame: {worst_recentred} m"
     );
 
     // The per-pixel normals (the fragment shader's sampling) too.
