@@ -158,7 +158,6 @@ pub fn build_app(options: &Options) -> App {
             PostUpdate,
             (
                 scene::apply_scene,
-                views::apply_scene_to_picture,
                 views::lay_out_split_screen.before(bevy::camera::CameraUpdateSystems),
             ),
         );

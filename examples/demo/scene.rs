@@ -17,7 +17,7 @@ use bevy_ocean::{headless, prelude::*};
 use crate::{
     camera::PanOrbit,
     sky::StartSky,
-    views::{self, DemoViews, Player},
+    views::{self, DemoViews, PictureInPicture, Player},
 };
 
 /// The scene around the ocean, edited in the "Scene" window.
@@ -207,12 +207,16 @@ pub fn scene_window(mut contexts: EguiContexts, mut scene: ResMut<Scene>) -> Res
     Ok(())
 }
 
-/// Applies the scene to the sun and the cameras when it changes.
+/// The cameras the scene applies to: the players' and the picture in picture's.
+type SceneCamera = Or<(With<PanOrbit>, With<PictureInPicture>)>;
+
+/// Applies the scene to the sun and the cameras (the players' and the picture in picture's) when
+/// it changes.
 pub fn apply_scene(
     scene: Res<Scene>,
     mut commands: Commands,
     mut suns: Query<&mut Transform, With<Sun>>,
-    mut cameras: Query<(Entity, &mut Exposure, &mut Tonemapping), With<PanOrbit>>,
+    mut cameras: Query<(Entity, &mut Exposure, &mut Tonemapping), SceneCamera>,
 ) {
     if !scene.is_changed() {
         return;

@@ -5,7 +5,6 @@
 
 use bevy::{
     camera::{CameraOutputMode, Exposure, RenderTarget, Viewport},
-    core_pipeline::tonemapping::Tonemapping,
     prelude::*,
     render::render_resource::{
         BlendState, Extent3d, TextureDimension, TextureFormat, TextureUsages,
@@ -193,20 +192,6 @@ pub fn player_under_cursor(
 
 /// The primary window, if any (none headless).
 pub type PrimaryWindowQuery<'w, 's> = Query<'w, 's, &'static Window, With<PrimaryWindow>>;
-
-/// Applies the scene's exposure and tonemapping to the picture-in-picture camera too.
-pub fn apply_scene_to_picture(
-    scene: Res<Scene>,
-    mut pictures: Query<(&mut Exposure, &mut Tonemapping), With<PictureInPicture>>,
-) {
-    if !scene.is_changed() {
-        return;
-    }
-    for (mut exposure, mut tonemapping) in &mut pictures {
-        exposure.ev100 = scene.exposure;
-        *tonemapping = scene.tonemapping;
-    }
-}
 
 #[cfg(test)]
 mod tests {

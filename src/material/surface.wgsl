@@ -7,7 +7,7 @@
 #define_import_path bevy_ocean::surface
 
 #import bevy_pbr::mesh_functions::get_world_from_local
-#import bevy_ocean::sampling::{anchored_texture_coordinate, trilinear_any_lod}
+#import bevy_ocean::sampling::{texture_coordinate, trilinear_any_lod}
 
 // `GpuOceanMaterial` in src/material/mod.rs, field for field.
 struct OceanMaterial {
@@ -60,10 +60,12 @@ struct SurfaceVertex {
     normal: vec3<f32>,
 }
 
-// Where cascade `i`'s textures (of `size` texels) hold the point `x` relative to the anchor.
+// Where cascade `i`'s textures (of `size` texels) hold the point `x` relative to the anchor: the
+// anchor's tile phase plus the point's coordinate from the anchor, exact far from the origin
+// (`OceanPlacement::tile_position` in src/material/placement.rs).
 fn cascade_coordinate(x: vec2<f32>, i: u32, size: f32) -> vec2<f32> {
     let phase = vec2(material.phase_x[i], material.phase_z[i]);
-    return anchored_texture_coordinate(x, phase, material.tile_lengths[i], size);
+    return phase + texture_coordinate(x, material.tile_lengths[i], size);
 }
 
 // Where the lattice of the ring of cell `spacing` lies relative to the anchor, m

@@ -15,13 +15,6 @@ fn texture_coordinate(x: vec2<f32>, tile: f32, size: f32) -> vec2<f32> {
     return x / tile + vec2(0.5 / size);
 }
 
-// `texture_coordinate` of the point `x` (m) from an anchor whose position over the tile is
-// `phase` (in tiles, [0, 1)): the surface's form, exact far from the origin
-// (`OceanPlacement::tile_position` in src/material/placement.rs).
-fn anchored_texture_coordinate(x: vec2<f32>, phase: vec2<f32>, tile: f32, size: f32) -> vec2<f32> {
-    return phase + x / tile + vec2(0.5 / size);
-}
-
 // Bilinear sample of mip `level` of layer `layer` at `uv` (repeating).
 fn bilinear(t: texture_2d_array<f32>, uv: vec2<f32>, layer: u32, level: u32) -> vec4<f32> {
     let size = vec2<i32>(textureDimensions(t, level));

@@ -81,8 +81,9 @@ pub fn decide_ocean_views(
     cameras: Query<ViewCamera, With<Camera3d>>,
     mut views: ResMut<OceanViews>,
     mut warned: Local<EntityHashSet>,
+    mut chosen: Local<Vec<(bool, isize, Entity)>>,
 ) {
-    let mut chosen: Vec<(bool, isize, Entity)> = Vec::new();
+    chosen.clear();
     for (entity, camera, transform, target, marked, excluded) in &cameras {
         if !camera.is_active || excluded {
             continue;
@@ -109,9 +110,10 @@ pub fn decide_ocean_views(
         chosen.push((!marked, camera.order, entity));
     }
     chosen.sort();
-    let cameras: Vec<Entity> = chosen.into_iter().map(|(_, _, e)| e).collect();
-    if views.cameras != cameras {
-        views.cameras = cameras;
+    let cameras = chosen.iter().map(|(_, _, e)| *e);
+    if !views.cameras.iter().copied().eq(cameras.clone()) {
+        views.cameras.clear();
+        views.cameras.extend(cameras);
     }
 }
 
