@@ -59,7 +59,7 @@ use crate::{
     settings::{OceanRange, OceanSettings, ranges},
     sim::{OceanClock, OceanImages, OceanPassTiming, OceanTexturePrecision},
     sky::OceanSky,
-    surface::{OceanSurface, OceanViews},
+    surface::{OceanSurface, OceanViewCosts, OceanViews},
 };
 
 /// The ocean's egui panel (see the module docs). Adds `EguiPlugin`, Bevy's frame-time and
@@ -175,6 +175,7 @@ struct PanelInputs<'w, 's> {
     precision: Option<Res<'w, OceanTexturePrecision>>,
     time_strategy: Option<Res<'w, TimeUpdateStrategy>>,
     views: Option<Res<'w, OceanViews>>,
+    view_costs: Option<Res<'w, OceanViewCosts>>,
     cameras: Query<'w, 's, (&'static Camera, Option<&'static Name>)>,
 }
 

@@ -11,6 +11,7 @@ use crate::{
     quality::{ocean_gpu_time_ms, ocean_pass_times_ms},
     sea::OceanSea,
     sim::OceanTexturePrecision,
+    surface::OceanViewCost,
 };
 
 /// Frame rate and the GPU time of every ocean pass.
@@ -60,18 +61,21 @@ pub(super) fn performance(ui: &mut Ui, inputs: &PanelInputs) {
     });
 }
 
-/// With more than one view: what each costs beside the shared simulation, one clipmap drawn
-/// over its viewport's pixels, and the cascades it needs (the simulation updates their union).
+/// The views: each one's size, the cascades it needs (the simulation updates their union) and
+/// what its passes cost the render thread and the GPU (the ocean's surface and the rest of its
+/// scene; the shared simulation is in the rows above).
 fn views(ui: &mut Ui, inputs: &PanelInputs) {
-    let Some(views) = inputs.views.as_deref().filter(|v| v.cameras.len() > 1) else {
+    let Some(views) = inputs.views.as_deref().filter(|v| !v.cameras.is_empty()) else {
         return;
     };
-    ui.label(format!(
-        "{} views: each draws its own surface, the simulation is shared",
-        views.cameras.len()
-    ));
+    if views.cameras.len() > 1 {
+        ui.label(format!(
+            "{} views: each draws its own surface, the simulation is shared",
+            views.cameras.len()
+        ));
+    }
     egui::Grid::new("ocean_views")
-        .num_columns(3)
+        .num_columns(4)
         .show(ui, |ui| {
             for (i, camera) in views.cameras.iter().enumerate() {
                 let Ok((c, name)) = inputs.cameras.get(*camera) else {
@@ -84,9 +88,28 @@ fn views(ui: &mut Ui, inputs: &PanelInputs) {
                 );
                 let cascades = views.cascades.get(i).copied().unwrap_or(0);
                 ui.label(format!("{} cascade(s)", cascades.count_ones()));
+                let cost = inputs.view_costs.as_deref().and_then(|c| c.get(*camera));
+                ui.label(view_cost_text(cost)).on_hover_text(
+                    "the view's passes: GPU time (timestamp queries, where the adapter has \
+                     them; a software rasteriser's do not contain its rasterisation) and the \
+                     render thread's time recording them",
+                );
                 ui.end_row();
             }
         });
+}
+
+/// A view's cost as the panel writes it.
+fn view_cost_text(cost: Option<&OceanViewCost>) -> String {
+    match cost {
+        None => "cost: measuring…".into(),
+        Some(OceanViewCost {
+            gpu_ms: Some(gpu),
+            cpu_ms,
+            ..
+        }) => format!("GPU {gpu:.2} ms, CPU {cpu_ms:.2} ms"),
+        Some(OceanViewCost { cpu_ms, .. }) => format!("GPU not timed, CPU {cpu_ms:.2} ms"),
+    }
 }
 
 /// One row of the sea state section: a label, its value and, for the figures that follow a

@@ -14,18 +14,20 @@
 //! rotation and scale are ignored. Every other camera gets a surface of its own ([`views`]), and
 //! the shaders sample the sea relative to an anchor near the camera, exact far from the origin
 //! ([`origin`]). What the cameras see of the surfaces also decides what the simulation computes
-//! ([`demand`]).
+//! ([`demand`]), and what each view costs is measured ([`view_cost`]).
 
 #[cfg(feature = "big_space")]
 pub mod big_space_origin;
 pub mod clipmap;
 pub mod demand;
 pub mod origin;
+pub mod view_cost;
 pub mod views;
 
 #[cfg(feature = "big_space")]
 pub use big_space_origin::OceanBigSpacePlugin;
 pub use origin::OceanOrigin;
+pub use view_cost::{OceanViewCost, OceanViewCosts};
 pub use views::{OceanExcludeCamera, OceanViewSurface, OceanViews};
 
 use bevy::{
@@ -147,7 +149,8 @@ pub struct OceanSurfacePlugin;
 
 impl Plugin for OceanSurfacePlugin {
     fn build(&self, app: &mut App) {
-        app.register_type::<OceanSurface>()
+        app.add_plugins(view_cost::OceanViewCostPlugin)
+            .register_type::<OceanSurface>()
             .register_type::<OceanCamera>()
             .register_type::<OceanOrigin>()
             .register_type::<OceanExcludeCamera>()

@@ -11,7 +11,7 @@ use bevy::{
 use bevy_ocean::{
     prelude::*,
     sim::OceanDemand,
-    surface::{OceanViewSurface, OceanViews},
+    surface::{OceanViewCosts, OceanViewSurface, OceanViews},
 };
 
 use bevy_ocean_dev::harness::{GpuApp, RgbaImage};
@@ -186,4 +186,103 @@ fn two_cameras_two_kilometres_apart_each_see_their_own_ocean() {
     assert_eq!(world.query::<&OceanViewSurface>().iter(world).count(), 0);
     assert!(ocean_in(&app, low).is_empty());
     assert_eq!(ocean_in(&app, high), [source]);
+}
+
+/// Each 3D camera's cost is measured and kept apart: a camera that draws the ocean and one that
+/// is excluded from it both get a render-thread time and, where the adapter has timestamp
+/// queries, a GPU time; a camera switched off leaves the figures.
+#[test]
+fn each_view_has_its_own_cost() {
+    let mut cameras = Vec::new();
+    let mut app = GpuApp::new(|app| {
+        app.insert_resource(OceanSettings {
+            fft_size: 64,
+            time_scale: 0.0,
+            ..default()
+        })
+        .add_plugins(OceanPlugin);
+        let targets = [target(app), target(app)];
+        let world = app.world_mut();
+        world.spawn(OceanSurface {
+            base_spacing: 0.5,
+            ring_cells: 16,
+            levels: 14,
+        });
+        for (i, handle) in targets.into_iter().enumerate() {
+            let mut camera = world.spawn((
+                Camera3d::default(),
+                Camera {
+                    order: i as isize,
+                    clear_color: ClearColorConfig::Custom(CLEAR),
+                    ..default()
+                },
+                RenderTarget::Image(handle.into()),
+                Transform::from_xyz(0.0, 5.0, 0.0).looking_to(Vec3::new(1.0, -0.2, 0.3), Vec3::Y),
+                Msaa::Off,
+            ));
+            if i == 1 {
+                camera.insert(OceanExcludeCamera);
+            }
+            cameras.push(camera.id());
+        }
+    });
+    app.step_until("the ocean simulation", 300, |app| {
+        bevy_ocean::headless::ocean_simulates(&app.app)
+    });
+    let timestamps = app
+        .render_world()
+        .resource::<bevy::render::renderer::RenderDevice>()
+        .features()
+        .contains(bevy::render::render_resource::WgpuFeatures::TIMESTAMP_QUERY);
+    app.step_until("every view's cost", 30, |app| {
+        let costs = app.app.world().resource::<OceanViewCosts>();
+        cameras.iter().all(|c| {
+            costs
+                .get(*c)
+                .is_some_and(|cost| !timestamps || cost.gpu_ms.is_some())
+        })
+    });
+    app.step(10);
+    assert!(app.render_errors().is_empty(), "{:?}", app.render_errors());
+    let costs = app.app.world().resource::<OceanViewCosts>().clone();
+    eprintln!("timestamps: {timestamps}; {costs:?}");
+    assert_eq!(costs.views.len(), 2, "{costs:?}");
+    for camera in &cameras {
+        let cost = costs.get(*camera).unwrap();
+        assert!(
+            cost.cpu_ms.is_finite() && cost.cpu_ms > 0.0 && cost.cpu_ms < 10_000.0,
+            "{cost:?}"
+        );
+        match cost.gpu_ms {
+            Some(gpu) => assert!(
+                gpu.is_finite() && (0.0..10_000.0).contains(&gpu),
+                "{cost:?}"
+            ),
+            None => assert!(!timestamps, "timed views without a GPU time: {cost:?}"),
+        }
+    }
+
+    // The view that draws the ocean costs the GPU more than the one that draws nothing
+    // (measured on lavapipe: 103 ms against 2.0 ms; its timestamps do contain the vertex
+    // shading, which is most of a view there).
+    if let (Some(ocean), Some(empty)) = (
+        costs.get(cameras[0]).unwrap().gpu_ms,
+        costs.get(cameras[1]).unwrap().gpu_ms,
+    ) {
+        assert!(
+            ocean > 3.0 * empty,
+            "ocean view {ocean} ms, empty view {empty} ms"
+        );
+    }
+
+    // A camera switched off leaves the figures.
+    app.app
+        .world_mut()
+        .get_mut::<Camera>(cameras[1])
+        .unwrap()
+        .is_active = false;
+    app.step(3);
+    let costs = app.app.world().resource::<OceanViewCosts>();
+    assert!(costs.get(cameras[1]).is_none(), "{costs:?}");
+    assert!(costs.get(cameras[0]).is_some(), "{costs:?}");
 }
