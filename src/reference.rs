@@ -37,7 +37,7 @@ use crate::{
     sea::OceanSea,
     spectrum::{
         self, CascadeBand, SpectrumParams,
-        phase::{frequency_index_table, phase, time_ticks},
+        phase::{OceanDopplerSteps, frequency_index_table, phase, time_ticks, wrapped_index},
     },
 };
 
@@ -116,6 +116,9 @@ pub struct ReferenceCascade {
     /// Quantised frequency index of each bin (ω = n·2π/T), from
     /// [`frequency_index_table`] as on the GPU.
     pub frequency_index: Vec<u32>,
+    /// The current's Doppler shift ([`OceanDopplerSteps`]; zero from [`Self::new`], the sea's
+    /// from [`Self::all`]): bin k⃗ evolves at index n₀ + d(k⃗), its partner −k⃗ at n₀ − d(k⃗).
+    pub doppler: OceanDopplerSteps,
 }
 
 /// The eight fields of a cascade at one time, each row-major N×N (row = z, column = x).
@@ -155,8 +158,9 @@ impl ReferenceCascade {
         sea.bands
             .iter()
             .enumerate()
-            .map(|(c, &band)| {
-                Self::new(
+            .map(|(c, &band)| Self {
+                doppler: sea.doppler[c],
+                ..Self::new(
                     &sea.spectrum,
                     band,
                     sea.fft_size(),
@@ -194,7 +198,20 @@ impl ReferenceCascade {
             period,
             h0,
             frequency_index: index,
+            doppler: OceanDopplerSteps::default(),
         }
+    }
+
+    /// The frequency indices of bin (i, j) and of its partner −k⃗, exact (not wrapped):
+    /// n₀ ± d(k⃗).
+    pub fn bin_indices(&self, i: u32, j: u32) -> (i64, i64) {
+        let n0 = i64::from(self.frequency_index[(j * self.n + i) as usize]);
+        let (si, sj) = (
+            spectrum::signed_index(i, self.n),
+            spectrum::signed_index(j, self.n),
+        );
+        let d = self.doppler.shift(si, sj);
+        (n0 + d, n0 - d)
     }
 
     fn partner(&self, i: u32, j: u32) -> usize {
@@ -207,21 +224,25 @@ impl ReferenceCascade {
         self.evolve(time, |forward, backward, _| forward + backward)
     }
 
-    /// ∂ĥ/∂t of every bin at `time` (s): `−iω h₀ e^{−iφ} + iω conj(h₀(−k⃗)) e^{iφ}` with the
-    /// quantised ω = n·2π/T the phases use.
+    /// ∂ĥ/∂t of every bin at `time` (s): `−iω h₀ e^{−iφ} + iω' conj(h₀(−k⃗)) e^{iφ'}` with the
+    /// quantised ω = n·2π/T the phases use (ω' of the partner: they differ on a current).
     pub fn evolved_spectrum_rate(&self, time: f64) -> Vec<Complex64> {
         let omega0 = std::f64::consts::TAU / self.period;
-        self.evolve(time, |forward, backward, index| {
-            Complex64::new(0.0, f64::from(index) * omega0) * (backward - forward)
+        self.evolve(time, |forward, backward, (index, partner)| {
+            if index == partner {
+                Complex64::new(0.0, index as f64 * omega0) * (backward - forward)
+            } else {
+                Complex64::new(0.0, omega0) * (backward * partner as f64 - forward * index as f64)
+            }
         })
     }
 
-    /// Combines, for every bin, the two evolved terms `h₀ e^{−iφ}` and `conj(h₀(−k⃗)) e^{iφ}`
-    /// (and the bin's frequency index) at `time`.
+    /// Combines, for every bin, the two evolved terms `h₀ e^{−iφ}` and `conj(h₀(−k⃗)) e^{iφ'}`
+    /// (and the two frequency indices, [`Self::bin_indices`]) at `time`.
     fn evolve(
         &self,
         time: f64,
-        combine: impl Fn(Complex64, Complex64, u32) -> Complex64,
+        combine: impl Fn(Complex64, Complex64, (i64, i64)) -> Complex64,
     ) -> Vec<Complex64> {
         let ticks = time_ticks(time, self.period);
         let n = self.n;
@@ -229,13 +250,18 @@ impl ReferenceCascade {
         for j in 0..n {
             for i in 0..n {
                 let at = (j * n + i) as usize;
-                let index = self.frequency_index[at];
-                let rotation = Complex64::from_polar(1.0, phase(index, ticks));
+                let indices = self.bin_indices(i, j);
+                let rotation = Complex64::from_polar(1.0, phase(wrapped_index(indices.0), ticks));
+                let partner_rotation = if indices.1 == indices.0 {
+                    rotation
+                } else {
+                    Complex64::from_polar(1.0, phase(wrapped_index(indices.1), ticks))
+                };
                 let partner = self.h0[self.partner(i, j)];
                 out.push(combine(
                     self.h0[at] * rotation.conj(),
-                    partner.conj() * rotation,
-                    index,
+                    partner.conj() * partner_rotation,
+                    indices,
                 ));
             }
         }

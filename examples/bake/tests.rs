@@ -132,16 +132,21 @@ fn the_foam_settles_on_coarse_steps_of_the_bakes_grid() {
 
 /// A small sea, baked into a fresh folder; returns the folder and the manifest.
 fn bake_into(name: &str, extra: &[&str]) -> (PathBuf, serde_json::Value) {
+    bake_sea_into(
+        name,
+        "(fft_size: 64, wind_speed: 12.0, loop_period: 200.0, \
+         cascade_layout: Explicit, cascades: [(tile_length: 90.0), (tile_length: 15.0)])",
+        extra,
+    )
+}
+
+/// Bakes the sea of the RON `sea` with `extra` arguments (seed 5) into a fresh directory.
+fn bake_sea_into(name: &str, sea: &str, extra: &[&str]) -> (PathBuf, serde_json::Value) {
     let dir = std::env::temp_dir().join(format!("bevy_ocean_bake_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let settings = dir.join("sea.ron");
-    std::fs::write(
-        &settings,
-        "(fft_size: 64, wind_speed: 12.0, loop_period: 200.0, \
-         cascade_layout: Explicit, cascades: [(tile_length: 90.0), (tile_length: 15.0)])",
-    )
-    .unwrap();
+    std::fs::write(&settings, sea).unwrap();
     let out = dir.join("out");
     let mut list = vec![
         "--settings",
@@ -285,4 +290,125 @@ fn bake_writes_every_channel_and_a_manifest() {
         assert!((sum[j * 64 + i] - expected).abs() < 1e-6, "({i}, {j})");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The complex amplitude of bin (n, m) of an N×N field (row = z, column = x):
+/// (1/N²) Σ h e^{−2πi(n x + m z)/N}, the inverse FFT's coefficient.
+fn bin_amplitude(field: &[f32], n_side: usize, n: i32, m: i32) -> (f64, f64) {
+    let (mut re, mut im) = (0.0, 0.0);
+    for z in 0..n_side {
+        for x in 0..n_side {
+            let angle =
+                -std::f64::consts::TAU * f64::from(n * x as i32 + m * z as i32) / n_side as f64;
+            let h = f64::from(field[z * n_side + x]);
+            re += h * angle.cos();
+            im += h * angle.sin();
+        }
+    }
+    let scale = (n_side * n_side) as f64;
+    (re / scale, im / scale)
+}
+
+#[test]
+fn a_current_carries_the_waves() {
+    // One 90 m cascade, wind along +x, Horvath's swell (a narrow spread: a wave's partner −k⃗
+    // is negligible), a 1000 s loop (frequency steps of 2π/1000 s). Two frames 1 s apart: a
+    // bin's amplitude turns by −ω Δt, so its phase speed is ω/|k|.
+    let sea = |current: &str| {
+        format!(
+            "(fft_size: 64, wind_speed: 12.0, swell: 1.0, loop_period: 1000.0, {current} \
+             cascade_layout: Explicit, cascades: [(tile_length: 90.0)])"
+        )
+    };
+    let frames = ["--frames", "2", "--dt", "1", "--start", "10"];
+    let h =
+        |dir: &PathBuf, f: &str| channel(&dir.join(format!("out/frame_{f}_cascade_0.exr")), "h");
+    let bake_fields = |name: &str, current: &str| {
+        let (dir, _) = bake_sea_into(name, &sea(current), &frames);
+        let fields = [h(&dir, "0000"), h(&dir, "0001")];
+        let cascade =
+            |f: &str, ch: &str| channel(&dir.join(format!("out/frame_{f}_cascade_0.exr")), ch);
+        let all: Vec<Vec<f32>> = ["0000", "0001"]
+            .iter()
+            .flat_map(|f| ["h", "dx", "dz"].map(|ch| cascade(f, ch)))
+            .collect();
+        std::fs::remove_dir_all(&dir).unwrap();
+        (fields, all)
+    };
+    let (still, still_all) = bake_fields("still", "");
+    // A zero current is no current, to the bit.
+    assert_eq!(
+        bake_fields(
+            "zero_current",
+            "current_speed: 0.0, current_direction: 70.0,"
+        )
+        .1,
+        still_all
+    );
+
+    // The measured bins: those whose wave outweighs its partner −k⃗ 300-fold in the seed's h₀
+    // (a partner of relative amplitude ε turns the phase by up to ε per frame), 14 m to 45 m
+    // long.
+    let (tile, g, speed) = (90.0, 9.81, 1.5);
+    let reference_sea = OceanSea::new(&OceanSettings {
+        seed: 5,
+        ..OceanSettings::from_ron(&sea("")).unwrap()
+    });
+    let h0 = bevy_ocean::reference::ReferenceCascade::new(
+        &reference_sea.spectrum,
+        reference_sea.bands[0],
+        64,
+        5,
+        0,
+        1000.0,
+    )
+    .h0;
+    let index = |n: i32, m: i32| (m.rem_euclid(64) * 64 + n.rem_euclid(64)) as usize;
+    let mut bins = Vec::new();
+    for n in -6i32..=6 {
+        for m in -6i32..=6 {
+            let k = f64::from(n * n + m * m).sqrt() * std::f64::consts::TAU / tile;
+            let (wave, partner) = (h0[index(n, m)].norm(), h0[index(-n, -m)].norm());
+            if (2.0..=6.5).contains(&(k * tile / std::f64::consts::TAU)) && wave > 300.0 * partner {
+                bins.push((n, m, k));
+            }
+        }
+    }
+    assert!(bins.len() >= 4, "{bins:?}");
+    let speed_of = |fields: &[Vec<f32>; 2], (n, m, k): (i32, i32, f64)| {
+        let (a, b) = (
+            bin_amplitude(&fields[0], 64, n, m),
+            bin_amplitude(&fields[1], 64, n, m),
+        );
+        // arg(b / a) = −ω Δt
+        -(b.1 * a.0 - b.0 * a.1).atan2(b.0 * a.0 + b.1 * a.1) / k
+    };
+    // Along the current, across it and against it.
+    for direction in [0.0f64, 90.0, 180.0] {
+        let (moved, _) = bake_fields(
+            &format!("current_{direction}"),
+            &format!("current_speed: {speed}, current_direction: {direction},"),
+        );
+        for &bin in &bins {
+            let (n, m, k) = bin;
+            // Deep water with capillarity (the default): c₀ = √(g/k + σk/ρ).
+            let c0 = (g / k + 0.074 / 1025.0 * k).sqrt();
+            let theta = f64::from(m).atan2(f64::from(n)) - direction.to_radians();
+            let (c_still, c_current) = (speed_of(&still, bin), speed_of(&moved, bin));
+            let expected = c0 + speed * theta.cos();
+            eprintln!(
+                "({n}, {m}), {:.0}° to the current: c₀ {c0:.3} m/s, baked {c_still:.3}; on \
+                 the current {c_current:.3}, expected {expected:.3}",
+                theta.to_degrees()
+            );
+            assert!(
+                (c_still / c0 - 1.0).abs() < 0.01,
+                "({n}, {m}): {c_still} against c₀ {c0}"
+            );
+            assert!(
+                (c_current / expected - 1.0).abs() < 0.01,
+                "({n}, {m}): {c_current} against c₀ + U cos θ = {expected}"
+            );
+        }
+    }
 }

@@ -74,6 +74,7 @@ fn wind_and_waves(ui: &mut Ui, s: &mut OceanSettings) {
     section(ui, ranges::WAVES, true, |ui| {
         table_sliders(ui, s, ranges::WAVES);
         range_slider(ui, &ranges::WIND_DIRECTION, &mut s.wind_direction);
+        range_slider(ui, &ranges::CURRENT_DIRECTION, &mut s.current_direction);
         let mut finite = matches!(s.depth, OceanDepth::Finite(_));
         let mut depth = match s.depth {
             OceanDepth::Finite(d) => d,

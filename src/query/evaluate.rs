@@ -20,7 +20,7 @@ use crate::{
     sea::OceanSea,
     spectrum::{
         self,
-        phase::{phase, time_ticks},
+        phase::{phase, time_ticks, wrapped_index},
     },
 };
 
@@ -40,6 +40,8 @@ struct QueryBin {
     partner: Complex64,
     /// Its frequency's slot in [`QueryCascade::frequencies`] (bins of one ring share one).
     slot: u32,
+    /// The partner −k⃗'s frequency slot (the bin's own, unless a current shifts them apart).
+    partner_slot: u32,
     /// k⃗, rad/m.
     k: DVec2,
     /// 1/|k⃗|, m.
@@ -52,8 +54,9 @@ struct QueryCascade {
     n: usize,
     tile_length: f64,
     bins: Vec<QueryBin>,
-    /// The distinct quantised frequency indices of the bins (ω = index · 2π/T), ascending.
-    frequencies: Vec<u32>,
+    /// The distinct quantised frequency indices of the bins and their partners
+    /// (ω = index · 2π/T), ascending.
+    frequencies: Vec<i64>,
     /// Per frequency slot, e^{iφ} at the time being evaluated.
     rotations: Vec<Complex64>,
     fft: Arc<dyn Fft<f32>>,
@@ -89,12 +92,13 @@ impl QueryCascade {
                     si.rem_euclid(q as i32) as u32,
                     sj.rem_euclid(q as i32) as u32,
                 );
-                indices.push(reference.frequency_index[at]);
+                indices.push(reference.bin_indices(i, j));
                 bins.push(QueryBin {
                     at: qj * q + qi,
                     h0,
                     partner: h0_partner.conj(),
                     slot: 0,
+                    partner_slot: 0,
                     k,
                     inverse_k: if k == DVec2::ZERO {
                         0.0
@@ -104,14 +108,19 @@ impl QueryCascade {
                 });
             }
         }
-        // Bins of one ring share a frequency: each distinct one is rotated once per time.
-        let mut frequencies = indices.clone();
+        // Bins of one ring share a frequency (without a current): each distinct one is rotated
+        // once per time.
+        let mut frequencies: Vec<i64> = indices.iter().flat_map(|&(a, b)| [a, b]).collect();
         frequencies.sort_unstable();
         frequencies.dedup();
-        for (bin, index) in bins.iter_mut().zip(&indices) {
-            bin.slot = frequencies
+        let slot = |index: &i64| {
+            frequencies
                 .binary_search(index)
-                .expect("every index is in the table") as u32;
+                .expect("every index is in the table") as u32
+        };
+        for (bin, (index, partner)) in bins.iter_mut().zip(&indices) {
+            bin.slot = slot(index);
+            bin.partner_slot = slot(partner);
         }
         let fft = FftPlanner::new().plan_fft_inverse(q as usize);
         let len = (q * q) as usize;
@@ -138,16 +147,24 @@ impl QueryCascade {
             grid.fill(Complex32::ZERO);
         }
         for (rotation, &index) in self.rotations.iter_mut().zip(&self.frequencies) {
-            *rotation = Complex64::from_polar(1.0, phase(index, ticks));
+            *rotation = Complex64::from_polar(1.0, phase(wrapped_index(index), ticks));
         }
         let f32s = |c: Complex64| Complex32::new(c.re as f32, c.im as f32);
         for bin in &self.bins {
-            let slot = bin.slot as usize;
+            let (slot, partner_slot) = (bin.slot as usize, bin.partner_slot as usize);
             let rotation = self.rotations[slot];
-            let (forward, backward) = (bin.h0 * rotation.conj(), bin.partner * rotation);
+            let (forward, backward) = (
+                bin.h0 * rotation.conj(),
+                bin.partner * self.rotations[partner_slot],
+            );
             let h = forward + backward;
-            let omega = f64::from(self.frequencies[slot]) * omega0;
-            let rate = Complex64::new(0.0, omega) * (backward - forward);
+            let omega = self.frequencies[slot] as f64 * omega0;
+            let rate = if slot == partner_slot {
+                Complex64::new(0.0, omega) * (backward - forward)
+            } else {
+                let partner_omega = self.frequencies[partner_slot] as f64 * omega0;
+                Complex64::new(0.0, 1.0) * (backward * partner_omega - forward * omega)
+            };
             let (kx, kz, r) = (bin.k.x, bin.k.y, bin.inverse_k);
             let at = bin.at as usize;
             self.grids[0][at] = f32s(h * Complex64::new(1.0, -kx * kz * r));

@@ -125,6 +125,45 @@ mod tests {
     }
 
     #[test]
+    fn on_a_current_the_queries_are_the_reference_and_still_loop() {
+        let mut s = settings();
+        s.choppiness = 0.0;
+        s.current_speed = 2.5;
+        s.current_direction = -40.0;
+        s.cascades.truncate(1);
+        let sea = OceanSea::new(&s);
+        assert!(!sea.doppler[0].is_zero());
+        let mut query = OceanWaveQuery::new(&sea);
+        let reference = &ReferenceCascade::all(&sea)[0];
+        let (time, eps) = (7.25, 1e-3);
+        let (now, before, after) = (
+            reference.fields(time),
+            reference.fields(time - eps),
+            reference.fields(time + eps),
+        );
+        let still = ReferenceCascade::new(&sea.spectrum, sea.bands[0], 64, s.seed, 0, 1000.0);
+        let mut moved = 0.0f64;
+        for (i, j) in [(0u32, 0u32), (5, 9), (63, 17), (30, 41)] {
+            let at = (j * 64 + i) as usize;
+            let x0 = DVec2::new(f64::from(i), f64::from(j)) * (sea.bands[0].tile_length / 64.0);
+            let sample = query.sample(x0, time);
+            let h = now.get(Field::Height)[at];
+            assert!((sample.height - h).abs() < 1e-5, "{} vs {h}", sample.height);
+            // The velocity is the time derivative of the Doppler-shifted height.
+            let rate = (after.get(Field::Height)[at] - before.get(Field::Height)[at]) / (2.0 * eps);
+            assert!(
+                (sample.velocity.y - rate).abs() < 1e-3 * rate.abs().max(0.1),
+                "{} vs {rate}",
+                sample.velocity.y
+            );
+            let looped = query.sample(x0, time + f64::from(s.loop_period));
+            assert!((looped.height - sample.height).abs() < 1e-9);
+            moved = moved.max((h - still.fields(time).get(Field::Height)[at]).abs());
+        }
+        assert!(moved > 0.05, "the current changed nothing: {moved}");
+    }
+
+    #[test]
     fn queries_repeat_with_the_loop_period_and_the_tiles() {
         let s = settings();
         let mut query = OceanWaveQuery::new(&OceanSea::new(&s));

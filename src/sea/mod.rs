@@ -5,7 +5,8 @@
 //! of the crate derives from the settings: the validated settings clamped to the device, the
 //! spectrum parameters, the cascades' wavenumber bands, the significant wave height of the
 //! simulated sea and of the full spectrum, the peak, the longest and shortest simulated waves,
-//! the packed field count, the automatic cascade layout ([`layout`]), the foam's breaking
+//! the packed field count, the current's Doppler shift per cascade
+//! ([`spectrum::phase::OceanDopplerSteps`]), the automatic cascade layout ([`layout`]), the foam's breaking
 //! criterion ([`OceanBreaking`]) and a revision counter. The simulation's prepare systems, the
 //! camera-footprint demand, the material, the surface bounds, the wave queries, the panel and
 //! the bake read it; none of them validates or derives again. The derivations are private
@@ -20,7 +21,7 @@ pub mod layout;
 
 use std::f64::consts::TAU;
 
-use bevy::prelude::*;
+use bevy::{math::DVec2, prelude::*};
 
 use crate::{
     OceanSystems,
@@ -32,6 +33,7 @@ use crate::{
         self, CascadeBand, DispersionParams, JonswapParams, ShortWaveParams, SpectrumParams,
         SpreadingParams,
         dispersion::{WATER_DENSITY, WATER_SURFACE_TENSION},
+        phase::OceanDopplerSteps,
     },
 };
 
@@ -82,6 +84,11 @@ pub struct OceanSea {
     pub packed_field_count: u32,
     /// Where foam forms: the Jacobian threshold and growth ([`OceanBreaking`]).
     pub breaking: OceanBreaking,
+    /// The current's velocity (x, z), m/s, from `current_speed` and `current_direction`.
+    pub current: DVec2,
+    /// Each cascade's Doppler shift on the current, in whole frequency indices: what the GPU,
+    /// the reference and the queries add to every wave's frequency.
+    pub doppler: Vec<OceanDopplerSteps>,
     /// Incremented on every change; 0 before the first derivation.
     pub revision: u64,
 }
@@ -181,7 +188,17 @@ impl OceanSea {
                 TAU / spectrum::SHORTEST_RENDERED_WAVELENGTH,
             )
         });
+        let direction = f64::from(settings.current_direction).to_radians();
+        let current =
+            f64::from(settings.current_speed) * DVec2::new(direction.cos(), direction.sin());
+        let period = f64::from(settings.loop_period);
+        let doppler = bands
+            .iter()
+            .map(|band| OceanDopplerSteps::new(current.to_array(), band.delta_k(), period))
+            .collect();
         Self {
+            current,
+            doppler,
             law_wave_height,
             simulated_slope_variance,
             unresolved_slope_variance,

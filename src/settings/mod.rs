@@ -193,6 +193,14 @@ pub struct OceanSettings {
     /// Direction the wind blows toward, degrees, measured from +X toward +Z; any value (wrapped
     /// to [-180, 180)). Default 0.
     pub wind_direction: f32,
+    /// Speed of a uniform current (a tidal stream, a river's outflow), m/s, in [0, 5]. Default
+    /// 0. The whole wave field rides on it: every wave's frequency gains the Doppler shift k⃗·U⃗
+    /// (ω = ω₀(k) + k⃗·U⃗), so waves travel c₀ + U cos θ. The wind sea is the one that grows on
+    /// the moving water: `wind_speed` is the wind relative to it.
+    pub current_speed: f32,
+    /// Direction the current flows toward, degrees, measured from +X toward +Z; any value
+    /// (wrapped to [-180, 180)). Default 0.
+    pub current_direction: f32,
     /// Fetch F, the distance over which the wind has blown, m, in [10, 10 000 000]. Default
     /// 100 000. The sea grows with gF/U₁₀² as Kahma & Calkoen (1992) measured and is fully
     /// developed (Pierson–Moskowitz) beyond about 4·10⁴.
@@ -262,6 +270,8 @@ impl Default for OceanSettings {
             depth: OceanDepth::Deep,
             wind_speed: ranges::WIND_SPEED.default,
             wind_direction: ranges::WIND_DIRECTION.default,
+            current_speed: ranges::CURRENT_SPEED.default,
+            current_direction: ranges::CURRENT_DIRECTION.default,
             fetch: ranges::FETCH.default,
             peak_enhancement: ranges::PEAK_ENHANCEMENT.default,
             swell: ranges::SWELL.default,

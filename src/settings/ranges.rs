@@ -187,6 +187,17 @@ pub const WIND_DIRECTION: OceanRange = OceanRange::linear(
     0.0,
     "°",
 );
+/// `current_speed`.
+pub const CURRENT_SPEED: OceanRange =
+    OceanRange::linear("current_speed", "current", (0.0, 5.0), 0.0, "m/s").in_section(WAVES);
+/// `current_direction` (wrapped into the range, not clamped).
+pub const CURRENT_DIRECTION: OceanRange = OceanRange::linear(
+    "current_direction",
+    "current direction",
+    (-180.0, 180.0),
+    0.0,
+    "°",
+);
 /// `fetch`.
 pub const FETCH: OceanRange =
     OceanRange::log("fetch", "fetch", (10.0, 1.0e7), 100_000.0, "m").in_section(WAVES);
@@ -259,10 +270,11 @@ pub const FOAM_DECAY: OceanRange =
 
 /// The `f32` fields of `OceanSettings` that validation and the panel handle from this table
 /// alone, by their reflected path (`foam.growth`): a new one needs its field, its entry here and
-/// its default, nothing else. `depth` (an enum), `wind_direction` (wrapped, not clamped) and the
-/// cascades' tiles are handled by hand.
-pub const SCALAR_SETTINGS: [OceanRange; 15] = [
+/// its default, nothing else. `depth` (an enum), `wind_direction` and `current_direction`
+/// (wrapped, not clamped) and the cascades' tiles are handled by hand.
+pub const SCALAR_SETTINGS: [OceanRange; 16] = [
     WIND_SPEED,
+    CURRENT_SPEED,
     FETCH,
     PEAK_ENHANCEMENT,
     SWELL,
@@ -280,11 +292,13 @@ pub const SCALAR_SETTINGS: [OceanRange; 15] = [
 ];
 
 /// Every range of `OceanSettings`, in the order of the README's table.
-pub const SETTINGS: [OceanRange; 18] = [
+pub const SETTINGS: [OceanRange; 20] = [
     GRAVITY,
     DEPTH,
     WIND_SPEED,
     WIND_DIRECTION,
+    CURRENT_SPEED,
+    CURRENT_DIRECTION,
     FETCH,
     PEAK_ENHANCEMENT,
     SWELL,

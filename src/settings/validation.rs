@@ -123,6 +123,17 @@ impl Checker {
     }
 }
 
+/// Wraps a direction into `range`, [−180, 180) (no warning: wrapping is not clamping); warns
+/// and resets a non-finite one.
+fn wrap_direction(c: &mut Checker, range: &OceanRange, direction: &mut f32) {
+    if !direction.is_finite() {
+        c.warn(range.field, format!("{direction} is not an angle; using 0"));
+        *direction = range.default;
+    } else if !(range.min..range.max).contains(direction) {
+        *direction = (*direction + 180.0).rem_euclid(360.0) - 180.0;
+    }
+}
+
 impl OceanSettings {
     /// Clamps every field into its range (the table of [`ranges`]) and returns one warning per
     /// field that was changed. Valid settings are left untouched and return no warning.
@@ -143,7 +154,9 @@ impl OceanSettings {
                     c.clamp(&ranges::DEPTH, depth);
                 }
             } else if range == &ranges::WIND_DIRECTION {
-                self.validate_wind_direction(&mut c);
+                wrap_direction(&mut c, range, &mut self.wind_direction);
+            } else if range == &ranges::CURRENT_DIRECTION {
+                wrap_direction(&mut c, range, &mut self.current_direction);
             }
         }
         if self.cascades.is_empty() {
@@ -243,21 +256,6 @@ impl OceanSettings {
             .retain(|c| c.tile_length >= ranges::TILE_LENGTH.min);
     }
 
-    /// Wraps the wind direction into [−180, 180) (no warning: wrapping is not clamping);
-    /// warns and resets a non-finite one.
-    fn validate_wind_direction(&mut self, c: &mut Checker) {
-        let range = &ranges::WIND_DIRECTION;
-        if !self.wind_direction.is_finite() {
-            c.warn(
-                range.field,
-                format!("{} is not an angle; using 0", self.wind_direction),
-            );
-            self.wind_direction = range.default;
-        } else if !(range.min..range.max).contains(&self.wind_direction) {
-            self.wind_direction = (self.wind_direction + 180.0).rem_euclid(360.0) - 180.0;
-        }
-    }
-
     /// Rounds an FFT size that is not one of [`FFT_SIZES`] up to the next one.
     fn validate_fft_size(&mut self, c: &mut Checker) {
         if !FFT_SIZES.contains(&self.fft_size) {
@@ -330,6 +328,7 @@ mod tests {
             // Validated by hand, each with its range of `OceanSettings::RANGES`.
             &[
                 ("wind_direction", &ranges::WIND_DIRECTION),
+                ("current_direction", &ranges::CURRENT_DIRECTION),
                 ("depth.0", &ranges::DEPTH),
                 ("cascades[].tile_length", &ranges::TILE_LENGTH),
             ],
@@ -337,6 +336,7 @@ mod tests {
         );
         for range in [
             &ranges::WIND_DIRECTION,
+            &ranges::CURRENT_DIRECTION,
             &ranges::DEPTH,
             &ranges::TILE_LENGTH,
         ]
@@ -374,6 +374,8 @@ mod tests {
             depth: OceanDepth::Finite(0.0),
             wind_speed: f32::NAN,
             wind_direction: 540.0,
+            current_speed: -2.0,
+            current_direction: f32::INFINITY,
             fetch: 0.0,
             peak_enhancement: 0.5,
             choppiness: 7.0,
@@ -392,6 +394,8 @@ mod tests {
                 "gravity",
                 "depth",
                 "wind_speed",
+                "current_speed",
+                "current_direction",
                 "fetch",
                 "peak_enhancement",
                 "choppiness",
@@ -405,6 +409,7 @@ mod tests {
         assert_eq!(s.depth, OceanDepth::Finite(0.1));
         assert_eq!(s.wind_speed, 10.0);
         assert_eq!(s.wind_direction, -180.0);
+        assert_eq!((s.current_speed, s.current_direction), (0.0, 0.0));
         assert_eq!(s.fft_size, 512);
         assert_eq!(s.cascades[0].tile_length, 100.0);
         // Validating again changes nothing and warns about nothing.

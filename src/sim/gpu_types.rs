@@ -200,6 +200,10 @@ pub struct GpuOceanFrame {
     pub foam_retain: f32,
     /// (G/ζ)(1 − e^{−ζΔt}) over the foam's step.
     pub foam_gain: f32,
+    /// Per cascade, the current's Doppler steps
+    /// ([`crate::spectrum::phase::OceanDopplerSteps::packed`]): whole indices per unit of n
+    /// and m, then the fractions.
+    pub doppler: [IVec4; MAX_CASCADES],
 }
 
 /// One dispatch of the mips pass (`MipGroup` in `mips.wgsl`; [`super::mips::OceanMipGroup`]).

@@ -148,6 +148,10 @@ pub fn simulation_shader_defs(
         ShaderDefVal::UInt("FFT_STAGES".into(), fft.radices.len() as u32),
         ShaderDefVal::UInt("MAX_CASCADES".into(), MAX_CASCADES as u32),
         ShaderDefVal::UInt(
+            "DOPPLER_FRACTION_BITS".into(),
+            crate::spectrum::phase::DOPPLER_FRACTION_BITS,
+        ),
+        ShaderDefVal::UInt(
             "TEXEL_WORKGROUP_SIZE".into(),
             gpu_types::TEXEL_WORKGROUP_SIZE,
         ),

@@ -109,6 +109,9 @@ impl OceanStepPlan {
         for (slot, &(cascade, _)) in self.cascades.iter().take(MAX_CASCADES).enumerate() {
             frame.cascade_list[slot] = cascade;
         }
+        for (packed, steps) in frame.doppler.iter_mut().zip(&sea.doppler) {
+            *packed = IVec4::from_array(steps.packed());
+        }
         frame
     }
 }

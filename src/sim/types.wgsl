@@ -88,6 +88,9 @@ struct OceanFrame {
     foam_retain: f32,
     // (G/ζ)(1 − e^{−ζ Δt}), per unit of threshold − J
     foam_gain: f32,
+    // per cascade, the current's Doppler steps (OceanDopplerSteps::packed): whole frequency
+    // indices per unit of n and m, then the fractions in 2^−DOPPLER_FRACTION_BITS
+    doppler: array<vec4<i32>, #{MAX_CASCADES}>,
 }
 
 // One dispatch of the mips pass (`GpuMipGroup`).

@@ -62,6 +62,82 @@ pub fn frequency_index_table(
         .collect()
 }
 
+/// Fraction bits of a cascade's Doppler steps ([`OceanDopplerSteps`]).
+pub const DOPPLER_FRACTION_BITS: u32 = 19;
+
+/// A cascade's Doppler shift on a uniform current U⃗, in exact integers: bin (n, m) (signed
+/// indices; k⃗ = (n, m)·Δk) moves by d(n, m) ≈ (k⃗·U⃗)·T/2π frequency indices, so that its
+/// frequency is ω = (n₀(|k⃗|) + d)·2π/T: the dispersion relation's ω₀ plus the Doppler shift
+/// k⃗·U⃗, and still a whole multiple of 2π/T (the sea still loops exactly in T).
+///
+/// d is linear in the whole steps and rounds only the fraction, symmetrically, so that
+/// d(−n, −m) = −d(n, m) exactly: the spectrum stays Hermitian (every field real). Its error
+/// against (k⃗·U⃗)·T/2π is at most half an index (2⁻²⁰ of an index per unit of n and m from the
+/// steps' own rounding). The GPU computes the same integers in 32 bits (the whole part wraps,
+/// as the phases do; the fraction's products stay below 2²⁹ for |n|, |m| ≤ 512), so CPU and GPU
+/// phases agree exactly.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OceanDopplerSteps {
+    /// Whole frequency indices per unit of n and of m (truncated toward zero).
+    pub whole: [i32; 2],
+    /// The rest, in 2^−[`DOPPLER_FRACTION_BITS`] indices, each of magnitude below
+    /// 2^[`DOPPLER_FRACTION_BITS`].
+    pub fraction: [i32; 2],
+}
+
+impl OceanDopplerSteps {
+    /// The steps of a cascade of wavenumber spacing `delta_k` (rad/m) on current `current`
+    /// (m/s, x and z) with loop period `period` (s). Zero for a zero or non-finite current.
+    pub fn new(current: [f64; 2], delta_k: f64, period: f64) -> Self {
+        let scale = f64::from(1u32 << DOPPLER_FRACTION_BITS);
+        let mut steps = Self::default();
+        for (axis, velocity) in current.into_iter().enumerate() {
+            // Indices per unit of the bin index, in fixed point.
+            let fixed = (velocity * delta_k * period / TAU * scale).round();
+            if !fixed.is_finite() || fixed.abs() >= f64::from(i32::MAX) * scale {
+                return Self::default();
+            }
+            let fixed = fixed as i64;
+            let whole = fixed / (1i64 << DOPPLER_FRACTION_BITS);
+            steps.whole[axis] = whole as i32;
+            steps.fraction[axis] = (fixed - (whole << DOPPLER_FRACTION_BITS)) as i32;
+        }
+        steps
+    }
+
+    /// Whether every shift is zero.
+    pub fn is_zero(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// d(n, m), exact (not wrapped): the whole steps times (n, m) plus the fraction's
+    /// product rounded half away from zero.
+    pub fn shift(&self, n: i32, m: i32) -> i64 {
+        let whole =
+            i64::from(n) * i64::from(self.whole[0]) + i64::from(m) * i64::from(self.whole[1]);
+        let x =
+            i64::from(n) * i64::from(self.fraction[0]) + i64::from(m) * i64::from(self.fraction[1]);
+        let half = 1i64 << (DOPPLER_FRACTION_BITS - 1);
+        whole + x.signum() * ((x.abs() + half) >> DOPPLER_FRACTION_BITS)
+    }
+
+    /// The steps as the GPU reads them: (whole n, whole m, fraction n, fraction m).
+    pub fn packed(&self) -> [i32; 4] {
+        [
+            self.whole[0],
+            self.whole[1],
+            self.fraction[0],
+            self.fraction[1],
+        ]
+    }
+}
+
+/// A frequency index (possibly negative: a wave carried backwards by a current stronger than
+/// its phase speed) as the phases use it, modulo 2³².
+pub fn wrapped_index(index: i64) -> u32 {
+    index as u32
+}
+
 /// Simulated time reduced to ticks of the loop period: ⌊frac(t/T) · 2³²⌋. Negative times wrap.
 pub fn time_ticks(time: f64, period: f64) -> u32 {
     let fraction = (time / period).rem_euclid(1.0);
@@ -123,6 +199,38 @@ mod tests {
         // Relative error at most ω₀/(2ω): under 0.5 % for a 10 s wave at T = 1000 s.
         let omega = TAU / 10.0;
         assert!((quantised_omega(omega, period) - omega).abs() / omega <= w0 / (2.0 * omega));
+    }
+
+    #[test]
+    fn doppler_shifts_are_k_dot_u_and_antisymmetric() {
+        let (period, delta_k) = (1000.0, TAU / 90.0);
+        for current in [
+            [1.5, 0.0],
+            [0.75, 1.299],
+            [-5.0, 0.3],
+            [0.0, 0.0],
+            [1e-7, -2e-7],
+        ] {
+            let steps = OceanDopplerSteps::new(current, delta_k, period);
+            assert_eq!(steps.is_zero(), current == [0.0, 0.0]);
+            for (n, m) in [(1, 0), (0, 1), (31, -7), (-512, 511), (300, 300), (0, 0)] {
+                let d = steps.shift(n, m);
+                assert_eq!(steps.shift(-n, -m), -d, "({n}, {m})");
+                let exact =
+                    (f64::from(n) * current[0] + f64::from(m) * current[1]) * delta_k * period
+                        / TAU;
+                assert!(
+                    (d as f64 - exact).abs() <= 0.5 + 1e-3,
+                    "{current:?} ({n}, {m}): {d} vs {exact}"
+                );
+            }
+        }
+        // The fraction's products fit 32 bits for every bin of the largest grid (the GPU's).
+        let steps = OceanDopplerSteps::new([5.0, -5.0], TAU / 1.0, 1.0e6);
+        let bound = 512 * (i64::from(steps.fraction[0].abs()) + i64::from(steps.fraction[1].abs()));
+        assert!(bound < 1 << 30);
+        assert!(OceanDopplerSteps::new([f64::NAN, 0.0], delta_k, period).is_zero());
+        assert_eq!(wrapped_index(-1), u32::MAX);
     }
 
     #[test]

@@ -148,6 +148,34 @@ fn fields_match_the_cpu_reference_at_n_64_and_256() {
     }
 }
 
+/// On a current (here across the wind and strong enough to run the short waves against it
+/// backwards), the GPU's Doppler-shifted phases are the reference's: the same tolerance as
+/// without one, on both FFT algorithms, and the fields differ from the sea without the current.
+#[test]
+fn fields_on_a_current_match_the_cpu_reference() {
+    for fft_algorithm in [
+        OceanFftAlgorithm::Stockham,
+        OceanFftAlgorithm::Radix2Baseline,
+    ] {
+        let settings = OceanSettings {
+            current_speed: 4.0,
+            current_direction: 150.0,
+            fft_algorithm,
+            ..test_settings()
+        };
+        let mut app = ocean_app(settings.clone(), Duration::from_secs_f64(1.0 / 60.0));
+        app.step(40);
+        let readback = read(&app);
+        assert!(readback.time > 0.5, "time {}", readback.time);
+        let worst = compare_with_reference(&readback, &settings, REFERENCE_TOLERANCE);
+        eprintln!("{fft_algorithm:?} on a 4 m/s current: worst relative L2 {worst:.2e}");
+        let still = reference_fields(&test_settings(), readback.time);
+        let h = readback.displacement.channel(0, 1);
+        let moved = relative_l2(&h, still[0].get(bevy_ocean::reference::Field::Height));
+        assert!(moved > 0.1, "the current moved nothing: {moved:.2e}");
+    }
+}
+
 #[test]
 fn radix2_baseline_matches_the_reference_and_switches_live() {
     let settings = OceanSettings {

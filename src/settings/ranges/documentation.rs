@@ -139,7 +139,7 @@ fn doc_comments_follow_the_ranges() {
     let settings = include_str!("../mod.rs");
     for range in OceanSettings::RANGES
         .iter()
-        .filter(|r| ![DEPTH, WIND_DIRECTION].contains(r))
+        .filter(|r| ![DEPTH, WIND_DIRECTION, CURRENT_DIRECTION].contains(r))
     {
         let field = range.field.rsplit('.').next().unwrap_or(range.field);
         check_doc(settings, field, range, true);
