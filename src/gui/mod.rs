@@ -18,7 +18,8 @@
 //!   checkboxes, colour pickers).
 //! - **Quality**: the level ([`crate::quality::OceanQuality`]), and the automatic controller with its GPU-time
 //!   budget ([`OceanQualityController`]).
-//! - **Sky**: Bevy's atmosphere or an EXR/HDR image loaded from a path at run time.
+//! - **Sky**: Bevy's atmosphere or an EXR/HDR image loaded at run time from a path, typed or
+//!   chosen in a file dialog (`file_dialog.rs`).
 //! - **Debug**: the material's debug views, and any output texture of any cascade or its
 //!   initial spectrum ([`crate::debug_texture`]) drawn in the panel.
 //!
@@ -27,10 +28,11 @@
 //! reach are validated by the plugin as everywhere else. F1 shows or hides the window.
 //!
 //! Files: `mod.rs` (plugin, state, the window), `settings_editor.rs`, `read_outs.rs`,
-//! `files.rs` (presets, load, save), `quality.rs`, `material.rs`, `sky.rs`, `debug.rs`,
-//! `widgets.rs` (sliders from [`crate::settings::ranges`]).
+//! `files.rs` (presets, load, save), `quality.rs`, `material.rs`, `sky.rs`,
+//! `file_dialog.rs`, `debug.rs`, `widgets.rs` (sliders from [`crate::settings::ranges`]).
 
 mod debug;
+mod file_dialog;
 mod files;
 mod material;
 mod quality;
@@ -128,6 +130,8 @@ pub struct OceanEguiState {
     debug_paused: bool,
     /// The sea state read-out's rows, formatted for one sea revision and texture precision.
     sea_state: Option<SeaStateRows>,
+    /// The sky's file dialog, while it is open.
+    sky_dialog: Option<file_dialog::FileDialog>,
 }
 
 /// The formatted sea state of one sea revision and texture precision.
@@ -153,6 +157,7 @@ impl Default for OceanEguiState {
             debug_texture: None,
             debug_paused: false,
             sea_state: None,
+            sky_dialog: None,
         }
     }
 }
