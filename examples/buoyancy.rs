@@ -494,7 +494,7 @@ mod tests {
             .init_asset::<StandardMaterial>()
             .init_resource::<OceanClock>()
             .insert_resource(OceanSettings {
-                wind_speed: 7.0,
+                wind_speed: 12.0,
                 cascade_layout: OceanCascadeLayout::Explicit,
                 cascades: [512.0, 64.0, 8.0]
                     .map(|tile_length| OceanCascade { tile_length })
@@ -596,7 +596,7 @@ mod tests {
         );
         // It sails (several re-centrings of the world on the way).
         assert!(sailed > 100.0, "{sailed}");
-        // Measured: 5·10⁻⁷ m (the f32 world positions' rounding).
+        // Measured: 2·10⁻⁷ m (the f32 world positions' rounding).
         assert!(
             away_off < 1e-4,
             "1000 km out the voyage differs by {away_off} m"
