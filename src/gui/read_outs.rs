@@ -3,7 +3,7 @@
 //! Takes Bevy's diagnostics, the [`OceanSea`] and the texture precision; produces rows of text
 //! (the sea state's formatted once per sea revision) drawn in the panel.
 
-use bevy::{diagnostic::FrameTimeDiagnosticsPlugin, time::TimeUpdateStrategy};
+use bevy::{diagnostic::FrameTimeDiagnosticsPlugin, ecs::entity::Entity, time::TimeUpdateStrategy};
 use bevy_egui::egui::{self, RichText, Ui};
 
 use super::{PanelInputs, widgets::section};
@@ -68,12 +68,19 @@ fn views(ui: &mut Ui, inputs: &PanelInputs) {
     let Some(views) = inputs.views.as_deref().filter(|v| !v.cameras.is_empty()) else {
         return;
     };
-    if views.cameras.len() > 1 {
-        ui.label(format!(
-            "{} views: each draws its own surface, the simulation is shared",
-            views.cameras.len()
-        ));
+    let cost = |camera: &Entity| inputs.view_costs.as_deref().and_then(|c| c.get(*camera));
+    const COST_HOVER: &str = "the view's passes: GPU time (timestamp queries, where the adapter \
+        has them; a software rasteriser's do not contain its rasterisation) and the render \
+        thread's time recording them";
+    if let [camera] = views.cameras.as_slice() {
+        ui.label(format!("view: {}", view_cost_text(cost(camera))))
+            .on_hover_text(COST_HOVER);
+        return;
     }
+    ui.label(format!(
+        "{} views: each draws its own surface, the simulation is shared",
+        views.cameras.len()
+    ));
     egui::Grid::new("ocean_views")
         .num_columns(4)
         .show(ui, |ui| {
@@ -88,12 +95,8 @@ fn views(ui: &mut Ui, inputs: &PanelInputs) {
                 );
                 let cascades = views.cascades.get(i).copied().unwrap_or(0);
                 ui.label(format!("{} cascade(s)", cascades.count_ones()));
-                let cost = inputs.view_costs.as_deref().and_then(|c| c.get(*camera));
-                ui.label(view_cost_text(cost)).on_hover_text(
-                    "the view's passes: GPU time (timestamp queries, where the adapter has \
-                     them; a software rasteriser's do not contain its rasterisation) and the \
-                     render thread's time recording them",
-                );
+                ui.label(view_cost_text(cost(camera)))
+                    .on_hover_text(COST_HOVER);
                 ui.end_row();
             }
         });

@@ -182,7 +182,10 @@ fn prepare_view_timestamps(
         timer.cpu.reserve(MAX_TIMED_VIEWS);
     }
     if !timer.cpu.is_empty() {
-        let mut measured = shared.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut measured = shared
+            .0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         measured.cpu_frame += 1;
         measured.cpu.clear();
         measured.cpu.extend_from_slice(&timer.cpu);
@@ -200,7 +203,10 @@ fn prepare_view_timestamps(
         let slice = readback.buffer.slice(..);
         {
             let bytes = slice.get_mapped_range();
-            let mut measured = shared.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut measured = shared
+                .0
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
             measured.gpu_frame += 1;
             measured.gpu.clear();
             for (i, camera) in readback.cameras.iter().enumerate() {
@@ -378,7 +384,10 @@ fn update_ocean_view_costs(
     mut costs: ResMut<OceanViewCosts>,
     mut seen: Local<(u64, u64)>,
 ) {
-    let measured = shared.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let measured = shared
+        .0
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     if measured.cpu_frame != seen.0 {
         seen.0 = measured.cpu_frame;
         // Cameras no longer drawn leave; new ones start at their first figure.
