@@ -35,7 +35,8 @@ pub struct Options {
 pub enum SkyChoice {
     /// Bevy's atmosphere (`atmosphere`, the default).
     Atmosphere,
-    /// A procedural gradient sky with a sun disc, as an equirectangular image (`gradient`).
+    /// A procedural gradient sky as an equirectangular image (`gradient`); the sun is the
+    /// scene's light.
     Gradient,
     /// An equirectangular EXR/HDR file.
     Image(PathBuf),

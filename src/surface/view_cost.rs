@@ -121,6 +121,8 @@ struct ViewTimer {
     timestamps: Option<Timestamps>,
     /// Whether the device was checked for timestamps (done once).
     checked: bool,
+    /// Frames prepared so far (the first has no views of a frame before it to publish).
+    prepared_frames: u64,
     /// This frame's cameras (main world), in render order, and when each began recording.
     cameras: Vec<(Entity, Instant)>,
     /// Their render-thread times, ms.
@@ -181,7 +183,7 @@ fn prepare_view_timestamps(
         timer.cameras.reserve(MAX_TIMED_VIEWS);
         timer.cpu.reserve(MAX_TIMED_VIEWS);
     }
-    if !timer.cpu.is_empty() {
+    if timer.prepared_frames > 0 {
         let mut measured = shared
             .0
             .lock()
@@ -190,6 +192,7 @@ fn prepare_view_timestamps(
         measured.cpu.clear();
         measured.cpu.extend_from_slice(&timer.cpu);
     }
+    timer.prepared_frames += 1;
     timer.cameras.clear();
     timer.cpu.clear();
     let Some(timestamps) = &mut timer.timestamps else {
