@@ -30,8 +30,8 @@ pub fn start_sky(choice: &SkyChoice, images: &mut Assets<Image>) -> Result<Ocean
 
 /// A clear blue sky brightening toward the horizon. No sun disc: the scene's directional light
 /// is the sun, and its reflection is drawn from the light; a disc in the image would reflect it
-/// a second time, and the filtered environment map cut its glow at a cube face (a vertical seam
-/// in the glitter at the horizon).
+/// a second time, and the filtered environment map can cut its glow at a cube face (a vertical
+/// seam in the glitter at the horizon).
 fn gradient_sky() -> Image {
     equirectangular_image(512, 256, |d| {
         let up = d.y.max(0.0);
