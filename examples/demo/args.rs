@@ -35,8 +35,7 @@ pub struct Options {
 pub enum SkyChoice {
     /// Bevy's atmosphere (`atmosphere`, the default).
     Atmosphere,
-    /// A procedural gradient sky as an equirectangular image (`gradient`); the sun is the
-    /// scene's light.
+    /// A procedural gradient sky with a sun disc, as an equirectangular image (`gradient`).
     Gradient,
     /// An equirectangular EXR/HDR file.
     Image(PathBuf),
