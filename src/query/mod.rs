@@ -134,11 +134,43 @@ impl OceanWaves {
 
     /// The water above each of `points` now.
     pub fn sample_many(&mut self, points: &[DVec2]) -> Vec<OceanWaterSample> {
+        self.sample_many_at(points, self.time)
+    }
+
+    /// The water above each of `points` at `time` (s), as [`sample_at`](Self::sample_at) moves
+    /// the newest fields (a physics step's time between two frames).
+    pub fn sample_many_at(&mut self, points: &[DVec2], time: f64) -> Vec<OceanWaterSample> {
         self.sampled = true;
         match &self.fields {
-            Some(fields) => fields.sample_many(points, self.time),
+            Some(fields) => fields.sample_many(points, time),
             None => points.iter().map(|&p| OceanWaterSample::still(p)).collect(),
         }
+    }
+
+    /// Waits until the fields of the current time are in, at most `timeout`, and says whether
+    /// they came: for tools, tests and lockstep replays, where each frame's water must be that
+    /// frame's whatever the machine's speed (a game never needs it: it blocks the frame for one
+    /// evaluation, milliseconds). Starts the background thread if it is not running.
+    pub fn wait_for_current_fields(&mut self, timeout: std::time::Duration) -> bool {
+        self.sampled = true;
+        self.idle_updates = 0;
+        let current = |waves: &Self| waves.fields.as_ref().is_some_and(|f| f.time == waves.time);
+        if current(self) {
+            return true;
+        }
+        if self.worker.is_none() {
+            self.worker = Some(Worker::start(self.settings.cpu_share));
+        }
+        let start = std::time::Instant::now();
+        self.trade(true);
+        while !current(self) {
+            if start.elapsed() > timeout {
+                return false;
+            }
+            std::thread::sleep(std::time::Duration::from_micros(200));
+            self.trade(false);
+        }
+        true
     }
 
     /// Whether the background thread is running.
@@ -165,14 +197,22 @@ impl OceanWaves {
         if sampled && self.worker.is_none() {
             self.worker = Some(Worker::start(self.settings.cpu_share));
         }
+        self.trade(true);
+    }
+
+    /// Takes the worker's newest fields of this sea, first asking it for the current time if
+    /// `ask`.
+    fn trade(&mut self, ask: bool) {
         let Some(worker) = &self.worker else {
             return;
         };
         let (cap, share) = (self.settings.cap(), self.settings.cpu_share);
-        let request = (Arc::clone(&self.sea), cap, self.time);
+        let request = ask.then(|| (Arc::clone(&self.sea), cap, self.time));
         let newest = worker.with(|exchange| {
-            exchange.request = Some(request);
-            exchange.cpu_share = share;
+            if let Some(request) = request {
+                exchange.request = Some(request);
+                exchange.cpu_share = share;
+            }
             exchange.result.clone()
         });
         // Fields of an older sea or another resolution belong to another ocean.
