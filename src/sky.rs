@@ -263,6 +263,20 @@ pub fn equirectangular_image(width: u32, height: u32, radiance: impl Fn(Vec3) ->
     )
 }
 
+/// A procedural clear sky: blue overhead, paler toward the horizon, darker below it, with a sun
+/// disc (1.8° in radius, 2000 times the sky) toward `sun` (a unit vector). 512 × 256
+/// texels, for [`OceanSky::Equirectangular`] with a brightness of about 4000 cd/m²: a sky where
+/// Bevy's atmosphere is not available (it crashes Mesa's software Vulkan, lavapipe 22.3).
+pub fn clear_sky_image(sun: Vec3) -> Image {
+    equirectangular_image(512, 256, |d| {
+        let up = d.y.max(0.0);
+        let sky = Vec3::new(0.25, 0.45, 0.95).lerp(Vec3::new(0.75, 0.82, 0.92), (1.0 - up).powi(5));
+        let disc = if d.dot(sun) > 0.9995 { 2000.0 } else { 0.0 };
+        let below = if d.y < 0.0 { 0.3 } else { 1.0 };
+        sky * below + Vec3::splat(disc)
+    })
+}
+
 /// Resamples an equirectangular image (Rgba32Float, Rgba16Float or 8-bit RGBA) into a cubemap
 /// of six `face_size`² faces (Rgba16Float, bilinear, wrapping in longitude). NaN and infinite
 /// texels become 0; negative values are clamped to 0.
