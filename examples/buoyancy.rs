@@ -2,10 +2,11 @@
 //! buoys and a simple boat hull, each sampled at several points, bob, pitch and roll on the
 //! waves.
 //!
-//! Each body is a rigid body with mass and inertia; every sample point carries a share of its
-//! volume and pushes up with Archimedes' force `ρ g V_i f_i` (f_i: the submerged fraction of the
-//! point's slab, from the water height above it), with linear and angular damping from the
-//! water. The forces act at the points, so a hull on a slope pitches and rolls.
+//! Each body is a rigid body with mass and inertia, integrated here; its sample points
+//! ([`OceanBuoyancy`]) each carry a share of its volume, and the water pushes at them with
+//! [`OceanBuoyancy::force_at`]: pressure along the surface normal (`ρ g V_i f_i`, f_i the
+//! submerged fraction of the point's slab) and drag. The forces act at the points, so a hull on
+//! a slope pitches and rolls. The same forces on Avian rigid bodies are `buoyancy_avian`.
 //!
 //! Far from the origin: `--far KM` puts the scene KM km out along both axes of the sea, and
 //! `--sail` sets the boat on a steady course (3 m/s along +x; heave, pitch and roll free) with
@@ -22,15 +23,14 @@
 //! frames headless and writes the last one.
 
 use bevy::{camera::Exposure, light::light_consts::lux, math::DVec2, prelude::*};
-use bevy_ocean::{headless, prelude::*};
+use bevy_ocean::{buoyancy::OceanBuoyancyPoint, headless, prelude::*};
 
 /// The farthest `--far` accepts, km (10⁸ m: f64 sea positions stay exact to 10⁻⁸ m).
 const MAX_FAR_KM: f64 = 100_000.0;
 /// The sailing boat's speed over the ground, m/s, along +x.
 const SAILING_SPEED: f32 = 3.0;
 
-/// Density of sea water, kg/m³.
-const WATER_DENSITY: f32 = 1025.0;
+/// The acceleration of gravity, m/s².
 const GRAVITY: f32 = 9.81;
 
 /// A floating rigid body.
@@ -39,8 +39,8 @@ struct Floater {
     mass: f32,
     /// Principal moments of inertia (body axes), kg m².
     inertia: Vec3,
-    /// Sample points in body space, m, each with its volume share, m³, and slab height, m.
-    points: Vec<(Vec3, f32, f32)>,
+    /// Sample points in body space and the water's density and drag.
+    buoyancy: OceanBuoyancy,
     velocity: Vec3,
     angular_velocity: Vec3,
     /// How it moves horizontally: moored or on a course.
@@ -245,7 +245,11 @@ fn setup(
             Vec3::Z * r,
             -Vec3::Z * r,
         ]
-        .map(|p| (p - Vec3::Y * 0.0, volume, slab))
+        .map(|position| OceanBuoyancyPoint {
+            position,
+            volume,
+            height: slab,
+        })
         .to_vec();
         commands.spawn((
             Mesh3d(buoy_mesh.clone()),
@@ -254,7 +258,7 @@ fn setup(
             Floater {
                 mass: 300.0,
                 inertia: Vec3::new(80.0, 40.0, 80.0),
-                points,
+                buoyancy: OceanBuoyancy::with_points(points),
                 velocity: Vec3::ZERO,
                 angular_velocity: Vec3::ZERO,
                 hold: Hold::Moored(centre.xz() + Vec2::new(x, z)),
@@ -273,7 +277,11 @@ fn setup(
                 0.0,
                 (j as f32 - 0.5) * hull.z / 2.0,
             );
-            points.push((p, hull.x * hull.y * hull.z / 6.0, hull.y));
+            points.push(OceanBuoyancyPoint {
+                position: p,
+                volume: hull.x * hull.y * hull.z / 6.0,
+                height: hull.y,
+            });
         }
     }
     let mass = 3000.0;
@@ -293,7 +301,7 @@ fn setup(
                     hull.x * hull.x + hull.z * hull.z,
                     hull.x * hull.x + hull.y * hull.y,
                 ),
-            points,
+            buoyancy: OceanBuoyancy::with_points(points),
             velocity: Vec3::ZERO,
             angular_velocity: Vec3::ZERO,
             hold: if voyage.sail {
@@ -307,7 +315,7 @@ fn setup(
     ));
 }
 
-/// Buoyancy, gravity and water damping, integrated with semi-implicit Euler in sub-steps.
+/// The water's forces and gravity, integrated with semi-implicit Euler in sub-steps.
 fn float(
     time: Res<Time>,
     mut waves: ResMut<OceanWaves>,
@@ -323,9 +331,10 @@ fn float(
     for (mut transform, mut body) in &mut bodies {
         // The water under every point this frame (one query batch per body).
         let world_points: Vec<Vec3> = body
+            .buoyancy
             .points
             .iter()
-            .map(|(p, _, _)| transform.transform_point(*p))
+            .map(|p| transform.transform_point(p.position))
             .collect();
         // Sea coordinates: the world's, unless the app moves its origin.
         let xz: Vec<DVec2> = world_points.iter().map(|p| origin.to_sea(*p)).collect();
@@ -333,20 +342,13 @@ fn float(
         for _ in 0..steps {
             let mut force = Vec3::new(0.0, -body.mass * GRAVITY, 0.0);
             let mut torque = Vec3::ZERO;
-            for (k, (local, volume, slab)) in body.points.iter().enumerate() {
-                let p = transform.transform_point(*local);
-                let depth = water[k].height as f32 - (p.y - slab / 2.0);
-                let submerged = (depth / slab).clamp(0.0, 1.0);
-                if submerged <= 0.0 {
-                    continue;
-                }
-                let lift = Vec3::Y * WATER_DENSITY * GRAVITY * volume * submerged;
-                // Water drag on the point's vertical motion relative to the surface.
+            for (point, water) in body.buoyancy.points.iter().zip(&water) {
+                let p = transform.transform_point(point.position);
                 let point_velocity =
                     body.velocity + body.angular_velocity.cross(p - transform.translation);
-                let water_velocity = water[k].velocity.as_vec3();
-                let drag = (water_velocity - point_velocity) * (600.0 * submerged * volume);
-                let f = lift + drag;
+                let (f, _) = body
+                    .buoyancy
+                    .force_at(point, p, point_velocity, water, GRAVITY);
                 force += f;
                 torque += (p - transform.translation).cross(f);
             }
@@ -509,46 +511,24 @@ mod tests {
             .add_plugins((OceanSeaPlugin, OceanWavesPlugin))
             .add_systems(PreUpdate, bevy_ocean::sim::advance_ocean_clock);
         add_voyage(&mut app, voyage);
-        // Time stands still until the queries have their first fields, so that every voyage
-        // starts on the same sea at the same time.
+        // The first frame takes no time: every voyage starts on the same sea at the same time.
         app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO));
-        let start = std::time::Instant::now();
-        while app.world().resource::<OceanWaves>().fields().is_none() {
-            app.world_mut()
-                .resource_mut::<OceanWaves>()
-                .sample(DVec2::ZERO);
-            app.update();
-            std::thread::sleep(Duration::from_millis(2));
-            assert!(start.elapsed() < Duration::from_secs(20), "no fields");
-        }
+        app.update();
         app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
             dt,
         )));
         let mut boat = app.world_mut().query_filtered::<&Transform, With<Boat>>();
         let mut track = Vec::new();
         for _ in 0..(seconds / dt) as usize {
-            app.update();
             // Every frame reads the fields of the frame before, so that two voyages are the
             // same voyage (the background evaluation's timing would otherwise decide which
-            // fields a frame reads, and the bodies' motion amplifies the difference): frames
-            // of no time pass until the fields of this frame's time are in.
-            let now = app.world().resource::<OceanClock>().seconds;
-            while app
-                .world()
-                .resource::<OceanWaves>()
-                .fields()
-                .is_none_or(|f| f.time != now)
-            {
-                app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO));
-                std::thread::sleep(Duration::from_millis(1));
-                app.world_mut()
-                    .resource_mut::<OceanWaves>()
-                    .sample(DVec2::ZERO);
-                app.update();
-            }
-            app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-                dt,
-            )));
+            // fields a frame reads, and the bodies' motion amplifies the difference).
+            let mut waves = app.world_mut().resource_mut::<OceanWaves>();
+            assert!(
+                waves.wait_for_current_fields(Duration::from_secs(20)),
+                "no fields"
+            );
+            app.update();
             let world = app.world_mut();
             let at = boat.single(world).unwrap().translation;
             let offset = world.resource::<OceanOrigin>().offset;

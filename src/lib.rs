@@ -44,7 +44,8 @@
 //! - [`sim`]: the GPU passes, from the sea and the clock to [`sim::OceanImages`]; the cameras'
 //!   needs reach it as [`sim::OceanDemand`], written by [`surface::demand`].
 //! - [`material`] samples the images; [`surface`] draws them on the clipmap; [`gui`] edits and
-//!   reads out everything; [`query`] answers height queries on the CPU from the sea.
+//!   reads out everything; [`query`] answers height queries on the CPU from the sea;
+//!   [`buoyancy`] turns them into the forces on floating bodies (on Avian with feature `avian`).
 //!
 //! ## Quick start
 //!
@@ -65,6 +66,7 @@
 //! The simulation's output textures are in [`sim::OceanImages`]; their layout is documented
 //! there.
 
+pub mod buoyancy;
 pub mod debug_texture;
 pub mod device;
 pub mod fft;
@@ -89,6 +91,9 @@ use bevy::prelude::*;
 /// Everything most apps need: `use bevy_ocean::prelude::*`.
 pub mod prelude {
     pub use crate::OceanPlugin;
+    pub use crate::buoyancy::OceanBuoyancy;
+    #[cfg(feature = "avian")]
+    pub use crate::buoyancy::avian::{OceanAvianPlugin, OceanBuoyancyState};
     #[cfg(feature = "egui")]
     pub use crate::gui::OceanEguiPlugin;
     pub use crate::material::{OceanDebugView, OceanMaterial, OceanSpecularModel};

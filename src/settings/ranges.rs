@@ -4,7 +4,7 @@
 //! Takes nothing; produces one [`OceanRange`] per numeric field of [`super::OceanSettings`],
 //! [`crate::material::OceanMaterial`], [`crate::surface::OceanSurface`],
 //! [`crate::quality::OceanQualityController`], [`crate::query::OceanWaveQuerySettings`],
-//! `OceanStepRepeat`, the panel's state and the debug texture, and one list per
+//! [`crate::buoyancy::OceanBuoyancy`], `OceanStepRepeat`, the panel's state and the debug texture, and one list per
 //! owner ([`SETTINGS`], [`MATERIAL`], …), which the owner exposes as its `RANGES`; [`all`]
 //! chains the lists. The defaults of those types, their `validate` methods, the panel's widgets
 //! and the README's settings table (checked by a test) all read these constants: a range typed
@@ -463,6 +463,49 @@ pub const QUERY_MAX_RESOLUTION: OceanRange =
 /// Every range of `OceanWaveQuerySettings` ([`crate::query::OceanWaveQuerySettings::RANGES`]).
 pub const QUERY: [OceanRange; 2] = [QUERY_MAX_RESOLUTION, QUERY_CPU_SHARE];
 
+// OceanBuoyancy.
+
+/// `water_density` of [`crate::buoyancy::OceanBuoyancy`]: sea water 1025 (fresh water 1000).
+pub const BUOYANCY_WATER_DENSITY: OceanRange = OceanRange::linear(
+    "water_density",
+    "water density",
+    (500.0, 1500.0),
+    1025.0,
+    "kg/m³",
+);
+
+/// `vertical_drag`: the water's linear drag on a submerged point's vertical motion relative to
+/// the water, per second.
+pub const BUOYANCY_VERTICAL_DRAG: OceanRange =
+    OceanRange::linear("vertical_drag", "vertical drag", (0.0, 20.0), 2.0, "1/s");
+
+/// `horizontal_drag`: the same for horizontal motion.
+pub const BUOYANCY_HORIZONTAL_DRAG: OceanRange = OceanRange::linear(
+    "horizontal_drag",
+    "horizontal drag",
+    (0.0, 20.0),
+    0.5,
+    "1/s",
+);
+
+/// `angular_drag`: the water's damping of rotation at full submersion, per second.
+pub const BUOYANCY_ANGULAR_DRAG: OceanRange =
+    OceanRange::linear("angular_drag", "angular drag", (0.0, 20.0), 1.0, "1/s");
+
+/// `resolution`: cells along the longest side of a collider's bounds when sample points are
+/// made from it.
+pub const BUOYANCY_RESOLUTION: OceanRange =
+    OceanRange::linear("resolution", "cells along", (1.0, 8.0), 3.0, "");
+
+/// Every range of `OceanBuoyancy` ([`crate::buoyancy::OceanBuoyancy::RANGES`]).
+pub const BUOYANCY: [OceanRange; 5] = [
+    BUOYANCY_WATER_DENSITY,
+    BUOYANCY_VERTICAL_DRAG,
+    BUOYANCY_HORIZONTAL_DRAG,
+    BUOYANCY_ANGULAR_DRAG,
+    BUOYANCY_RESOLUTION,
+];
+
 // OceanStepRepeat.
 
 /// Identical steps one submission records (benchmarks; a game records one).
@@ -499,14 +542,15 @@ pub const DEBUG_OFFSET: OceanRange =
 pub const DEBUG_TEXTURE: [OceanRange; 2] = [DEBUG_SCALE, DEBUG_OFFSET];
 
 /// Every range of the table, owner by owner: [`SETTINGS`], [`MATERIAL`], [`SURFACE`],
-/// [`QUALITY`], [`QUERY`], [`STEP`], [`PANEL`], [`DEBUG_TEXTURE`].
+/// [`QUALITY`], [`QUERY`], [`BUOYANCY`], [`STEP`], [`PANEL`], [`DEBUG_TEXTURE`].
 pub fn all() -> impl Iterator<Item = &'static OceanRange> {
-    let lists: [&'static [OceanRange]; 8] = [
+    let lists: [&'static [OceanRange]; 9] = [
         &SETTINGS,
         &MATERIAL,
         &SURFACE,
         &QUALITY,
         &QUERY,
+        &BUOYANCY,
         &STEP,
         &PANEL,
         &DEBUG_TEXTURE,
@@ -565,7 +609,7 @@ mod tests {
         // Without the feature there is no panel: its list is the table's alone.
         #[cfg(not(feature = "egui"))]
         let panel: &[OceanRange] = &PANEL;
-        let owners: [(&str, &[OceanRange], &[OceanRange]); 8] = [
+        let owners: [(&str, &[OceanRange], &[OceanRange]); 9] = [
             (
                 "OceanSettings",
                 crate::settings::OceanSettings::RANGES,
@@ -590,6 +634,11 @@ mod tests {
                 "OceanWaveQuerySettings",
                 crate::query::OceanWaveQuerySettings::RANGES,
                 &QUERY,
+            ),
+            (
+                "OceanBuoyancy",
+                crate::buoyancy::OceanBuoyancy::RANGES,
+                &BUOYANCY,
             ),
             (
                 "OceanDebugTexture",
