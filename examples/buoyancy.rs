@@ -576,7 +576,7 @@ mod tests {
         );
         // It sails (several re-centrings of the world on the way).
         assert!(sailed > 100.0, "{sailed}");
-        // Measured: 2·10⁻⁷ m (the f32 world positions' rounding).
+        // Measured: 2.2·10⁻⁶ m (the f32 world positions' rounding).
         assert!(
             away_off < 1e-4,
             "1000 km out the voyage differs by {away_off} m"
