@@ -94,6 +94,32 @@ fn samples_never_wait_and_are_the_exact_sea_moved_to_the_clock() {
 }
 
 #[test]
+fn waiting_gives_every_frame_the_fields_of_its_time() {
+    let mut app = waves_app();
+    let mut exact = OceanWaveQuery::new(&OceanSea::new(&settings()));
+    let points = [DVec2::new(1.0, 2.0), DVec2::new(-40.0, 7.5)];
+    for frame in 1..=5 {
+        // Frames far faster than the worker: each waits for its own time's fields.
+        app.world_mut().resource_mut::<OceanClock>().seconds = f64::from(frame) * 0.25;
+        app.update();
+        let mut waves = app.world_mut().resource_mut::<OceanWaves>();
+        assert!(waves.wait_for_current_fields(Duration::from_secs(10)));
+        let now = waves.time();
+        assert_eq!(waves.fields().map(|f| f.time), Some(now));
+        // Many points at a time near the clock's: the fields moved there, point by point.
+        let at = now - 0.01;
+        let many = waves.sample_many_at(&points, at);
+        let fields = waves.fields().expect("waited");
+        for (point, sample) in points.iter().zip(&many) {
+            assert_eq!(*sample, fields.sample(*point, at));
+        }
+        // This sea's N is under the cap: the fields are the exact sea of their time.
+        let truth = exact.sample(points[0], now);
+        assert_eq!(fields.sample(points[0], now), truth);
+    }
+}
+
+#[test]
 fn a_new_sea_drops_the_old_fields_and_the_worker_stops_unsampled() {
     let mut app = waves_app();
     let point = DVec2::new(4.0, -7.0);
