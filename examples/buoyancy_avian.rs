@@ -381,6 +381,13 @@ mod tests {
         app.insert_resource(helm);
         // Avian registers some of its resources when the app is finished.
         headless::finish(&mut app);
+        let boat_at = |world: &mut World| {
+            world
+                .query_filtered::<&Position, With<Boat>>()
+                .single(world)
+                .unwrap()
+                .0
+        };
         let mut start = None;
         for _ in 0..(seconds * 60.0) as usize {
             app.update();
@@ -389,20 +396,10 @@ mod tests {
                 waves.wait_for_current_fields(Duration::from_secs(20)),
                 "no fields"
             );
-            let world = app.world_mut();
-            let boat = world
-                .query_filtered::<&Position, With<Boat>>()
-                .single(world)
-                .unwrap()
-                .0;
-            start.get_or_insert(boat);
+            start.get_or_insert(boat_at(app.world_mut()));
         }
         let world = app.world_mut();
-        let boat = world
-            .query_filtered::<&Position, With<Boat>>()
-            .single(world)
-            .unwrap()
-            .0;
+        let boat = boat_at(world);
         let buoys = world
             .query_filtered::<&Position, (With<OceanBuoyancy>, Without<Boat>)>()
             .iter(world)

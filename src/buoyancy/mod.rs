@@ -74,7 +74,7 @@ pub struct OceanBuoyancy {
     /// Density of the water, kg/m³, in [500, 1500]. Default 1025 (sea water; fresh water 1000).
     pub water_density: f32,
     /// Drag on a submerged point's vertical velocity relative to the water, 1/s, in [0, 20].
-    /// Default 2 (a box floating at half its height, about a fifth of critical damping).
+    /// Default 2 (about a fifth of critical damping for a box floating 0.5 m deep).
     pub vertical_drag: f32,
     /// Drag on its horizontal velocity relative to the water, 1/s, in [0, 20]. Default 0.5.
     pub horizontal_drag: f32,
