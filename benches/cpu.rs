@@ -1,6 +1,6 @@
 //! CPU benchmarks (criterion): the f64 spectrum, the CPU reference simulation, the CPU mirror of
-//! the GPU's Stockham FFT against rustfft, and CPU wave queries, alone and in a game's frame at
-//! each quality level. `cargo bench --bench cpu [-- FILTER]` takes criterion's command line and
+//! the GPU's Stockham FFT against rustfft, CPU wave queries, alone and in a game's frame at
+//! each quality level, and the spray's planning of a storm frame. `cargo bench --bench cpu [-- FILTER]` takes criterion's command line and
 //! produces criterion's timings (printed, and saved under `criterion/` in the target
 //! directory), with the frame queries' update and background-thread times printed after each
 //! level.
@@ -20,6 +20,7 @@ use bevy_ocean::{
     settings::OceanSettings,
     sim::OceanClock,
     spectrum::initial_spectrum,
+    spray::{OceanSpray, OceanSprayPlanner},
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use rustfft::{FftPlanner, num_complex::Complex64};
@@ -160,12 +161,36 @@ fn frame_queries(c: &mut Criterion) {
     group.finish();
 }
 
+/// The spray's main-thread cost per frame in the storm: the default 512 surface points sampled
+/// from the queries' fields (default resolution) and rated, and the frame's sites chosen.
+fn spray_plan(c: &mut Criterion) {
+    let settings = OceanSettings::preset("storm").expect("the storm preset");
+    let sea = OceanSea::new(&settings);
+    let mut waves = OceanWaves::new(&sea, 10.0, Default::default());
+    assert!(waves.wait_for_current_fields(Duration::from_secs(120)));
+    let spray = OceanSpray::default();
+    let mut planner = OceanSprayPlanner::new(1);
+    c.bench_function("spray plan of a storm frame (512 points)", |b| {
+        b.iter(|| {
+            black_box(planner.plan(
+                &spray,
+                &sea,
+                DVec2::ZERO,
+                1.0 / 60.0,
+                |sources| waves.surface_points_at(sources, 10.0),
+                |at, height| bevy::math::Vec3::new(at.x as f32, height as f32, at.y as f32),
+            ))
+        });
+    });
+}
+
 criterion_group!(
     benches,
     spectrum,
     reference,
     fft_line,
     queries,
-    frame_queries
+    frame_queries,
+    spray_plan
 );
 criterion_main!(benches);

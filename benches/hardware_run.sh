@@ -19,7 +19,7 @@
 #   exe() { sed -n 's/.*"executable":"\([^"]*\)".*/\1/p' | tail -n 1; }
 #   mkdir -p bins
 #   cp "$(cargo bench --bench gpu --no-run --message-format=json | exe)" bins/bench
-#   cp "$(cargo build --release --example demo --message-format=json | exe)" bins/demo
+#   cp "$(cargo build --release --features spray --example demo --message-format=json | exe)" bins/demo
 #   cp "$(cargo bench --bench cpu --no-run --message-format=json | exe)" bins/cpu_bench
 #   cp "$(cargo test --release --test gpu --no-run --message-format=json | exe)" bins/gpu_tests
 #   cp "$(cargo build --release -p bevy_ocean_dev --bin hardware_report --message-format=json | exe)" bins/hardware_report
@@ -65,7 +65,8 @@
 #                   levels), 100 timed steps, cuFFT merged when the cufft step wrote its CSV
 #                   (180, 60)
 #   frame_LEVEL     the demo at 1920×1080, 200 frames, at low, medium, high, ultra and without
-#                   the ocean (45, 15 each)
+#                   the ocean (45, 15 each); and the storm preset with and without its spray
+#                   (frame_storm_spray, frame_storm_no_spray: the spray's cost)
 #   ultra_1 … 20    20 consecutive demo runs at ultra, 10 frames at 1280×720 (20, 8 each): each
 #                   must start, render and exit 0; after 3 failures the rest are skipped
 #   gpu_tests       the GPU test binary, every test in one process, one at a time (300, 60)
@@ -215,6 +216,12 @@ for level in low medium high ultra no_ocean; do
   if [ $level = no_ocean ]; then what=(--no-ocean); else what=(--quality $level); fi
   step frame_$level 45 15 "$BIN/demo" --frames 200 --size 1920x1080 \
     --screenshot "$OUT/screenshots/frame_$level.png" "${what[@]}"
+done
+# The spray's cost: the storm (where it throws most) with and without it.
+for spray in spray no_spray; do
+  if [ $spray = spray ]; then what=(); else what=(--no-spray); fi
+  step frame_storm_$spray 45 15 "$BIN/demo" --frames 200 --size 1920x1080 --preset storm \
+    --screenshot "$OUT/screenshots/frame_storm_$spray.png" ${what[@]+"${what[@]}"}
 done
 
 # 5. 20 consecutive ultra runs.

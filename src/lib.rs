@@ -84,6 +84,7 @@ pub mod settings;
 pub mod sim;
 pub mod sky;
 pub mod spectrum;
+pub mod spray;
 pub mod surface;
 
 use bevy::prelude::*;
@@ -107,6 +108,9 @@ pub mod prelude {
         OceanClock, OceanImages, OceanRenderSystems, OceanTexturePrecision, OceanUpdatePolicy,
     };
     pub use crate::sky::OceanSky;
+    pub use crate::spray::OceanSpray;
+    #[cfg(feature = "spray")]
+    pub use crate::spray::hanabi::OceanSprayPlugin;
     pub use crate::surface::{OceanCamera, OceanExcludeCamera, OceanOrigin, OceanSurface};
 }
 

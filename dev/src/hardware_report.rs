@@ -84,12 +84,14 @@ pub const LOGS_DIR: &str = "logs";
 pub const TRACES_DIR: &str = "traces";
 
 /// The demo's runs at 1920×1080: the step (and its log) and what it runs.
-pub const DEMO_RUNS: [(&str, &str); 5] = [
+pub const DEMO_RUNS: [(&str, &str); 7] = [
     ("frame_low", "`--quality low`"),
     ("frame_medium", "`--quality medium`"),
     ("frame_high", "`--quality high`"),
     ("frame_ultra", "`--quality ultra`"),
     ("frame_no_ocean", "`--no-ocean`"),
+    ("frame_storm_spray", "`--preset storm` (spray)"),
+    ("frame_storm_no_spray", "`--preset storm --no-spray`"),
 ];
 
 /// The step of the GPU test binary.

@@ -28,6 +28,8 @@ pub struct Options {
     pub picture_in_picture: bool,
     /// Start with the Ocean panel hidden (`--hide-panel`; F1 shows it).
     pub hide_panel: bool,
+    /// No spray from breaking crests (`--no-spray`; the spray needs feature `spray`).
+    pub no_spray: bool,
 }
 
 /// The sky the demo starts with (`--sky`).
@@ -54,6 +56,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
         views: 1,
         picture_in_picture: false,
         hide_panel: false,
+        no_spray: false,
     };
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
@@ -134,6 +137,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
             }
             "--pip" => options.picture_in_picture = true,
             "--hide-panel" => options.hide_panel = true,
+            "--no-spray" => options.no_spray = true,
             "--sky" => {
                 options.sky = match value("--sky")?.as_str() {
                     "atmosphere" => SkyChoice::Atmosphere,
@@ -154,7 +158,7 @@ pub fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options, Str
                 return Err(format!(
                     "unknown argument {other} (use --frames N --screenshot PATH --size WxH \
                      --preset NAME --sky atmosphere|gradient|PATH --quality LEVEL --budget MS \
-                     --no-ocean --views 1|2 --pip --hide-panel)"
+                     --no-ocean --views 1|2 --pip --hide-panel --no-spray)"
                 ));
             }
         }
@@ -241,5 +245,6 @@ mod tests {
         assert_eq!(args(&[]).unwrap().views, 1);
         let baseline = args(&["--no-ocean", "--sky", "gradient"]).unwrap();
         assert!(baseline.no_ocean && baseline.sky == SkyChoice::Gradient);
+        assert!(args(&["--no-spray"]).unwrap().no_spray && !args(&[]).unwrap().no_spray);
     }
 }

@@ -10,8 +10,11 @@
 //!
 //! `cargo run --release --example demo -- --frames 120 --screenshot demo.png [--size 1280x720]
 //! [--preset storm] [--sky atmosphere|gradient|PATH] [--quality low|medium|high|ultra]
-//! [--budget MS] [--no-ocean] [--views 2] [--pip] [--hide-panel]` renders 120 frames headless,
-//! panel included unless hidden, and writes the last one.
+//! [--budget MS] [--no-ocean] [--views 2] [--pip] [--hide-panel] [--no-spray]` renders 120
+//! frames headless, panel included unless hidden, and writes the last one.
+//!
+//! Built with feature `spray` (as `scripts/demo` builds it), breaking crests throw spray
+//! (`OceanSprayPlugin`) unless `--no-spray`; in light winds there is none.
 //!
 //! `--views 2` splits the screen between two players, each orbiting on their own (the mouse and
 //! keys drive the one under the cursor), 2 km apart on the same sea; `--pip` adds a chart view
@@ -120,6 +123,10 @@ pub fn build_app(options: &Options) -> App {
         }
         app.insert_resource(settings)
             .add_plugins((OceanPlugin, OceanEguiPlugin));
+        #[cfg(feature = "spray")]
+        if !options.no_spray {
+            app.add_plugins(bevy_ocean::spray::hanabi::OceanSprayPlugin);
+        }
         if options.hide_panel {
             app.world_mut()
                 .resource_mut::<bevy_ocean::gui::OceanEguiState>()
@@ -356,6 +363,77 @@ mod tests {
 
     /// The baseline scene: sky, sun, camera, egui with the Scene window; nothing of the ocean
     /// but its sky plugin.
+    /// The storm headless with and without `--no-spray`: its stats, and its last frame.
+    #[cfg(feature = "spray")]
+    fn storm(spray: bool) -> (image::RgbaImage, Option<bevy_ocean::spray::OceanSprayStats>) {
+        let name = if spray { "spray" } else { "no_spray" };
+        let path =
+            std::env::temp_dir().join(format!("bevy_ocean_demo_{name}_{}.png", std::process::id()));
+        let mut list = vec![
+            "--frames",
+            "40",
+            "--screenshot",
+            path.to_str().unwrap(),
+            "--size",
+            "480x270",
+            "--sky",
+            "gradient",
+            "--preset",
+            "storm",
+            "--hide-panel",
+        ];
+        if !spray {
+            list.push("--no-spray");
+        }
+        let options = args(&list).unwrap();
+        let mut app = build_app(&options);
+        if spray {
+            // Sprites big enough to cover whole pixels at this size.
+            app.insert_resource(bevy_ocean::spray::OceanSpray {
+                size: 1.5,
+                ..default()
+            });
+        }
+        run_headless(&mut app, &options).unwrap();
+        let stats = app
+            .world()
+            .get_resource::<bevy_ocean::spray::OceanSprayStats>()
+            .copied();
+        let image = image::open(&path).expect("the screenshot").to_rgba8();
+        let _ = std::fs::remove_file(&path);
+        (image, stats)
+    }
+
+    /// The storm throws spray: particles are handed to the GPU and drawn (bright pixels that
+    /// the same frame without spray lacks); with `--no-spray` nothing plans or emits any.
+    #[cfg(feature = "spray")]
+    #[test]
+    fn the_storm_throws_spray_and_draws_it() {
+        let (with, stats) = storm(true);
+        let (without, none) = storm(false);
+        let stats = stats.expect("the spray's stats");
+        println!("spray: {stats:?}");
+        assert!(stats.emitted > 0, "no particle emitted: {stats:?}");
+        assert!(none.is_none(), "--no-spray planned spray: {none:?}");
+        let luma = |p: &image::Rgba<u8>| {
+            0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])
+        };
+        let brighter = with
+            .enumerate_pixels()
+            .filter(|(x, y, p)| luma(p) > luma(without.get_pixel(*x, *y)) + 8.0)
+            .count();
+        let darker = with
+            .enumerate_pixels()
+            .filter(|(x, y, p)| luma(p) + 8.0 < luma(without.get_pixel(*x, *y)))
+            .count();
+        // (Where a puff covers sun glitter or sky brighter than itself, it darkens.)
+        println!("spray: {brighter} pixels brighter, {darker} darker");
+        assert!(
+            brighter >= 20,
+            "spray not drawn: {brighter} pixels brighter"
+        );
+    }
+
     #[test]
     fn the_demo_runs_without_the_ocean() {
         let path = std::env::temp_dir().join(format!(

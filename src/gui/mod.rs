@@ -20,6 +20,8 @@
 //!   budget ([`OceanQualityController`]).
 //! - **Sky**: Bevy's atmosphere or an EXR/HDR image loaded at run time from a path, typed or
 //!   chosen in a file dialog (`file_dialog.rs`).
+//! - **Spray**: [`crate::spray::OceanSpray`] and the particles it throws, when the app has it
+//!   (feature `spray`).
 //! - **Debug**: the material's debug views, and any output texture of any cascade or its
 //!   initial spectrum ([`crate::debug_texture`]) drawn in the panel.
 //!
@@ -29,7 +31,7 @@
 //!
 //! Files: `mod.rs` (plugin, state, the window), `settings_editor.rs`, `read_outs.rs`,
 //! `files.rs` (presets, load, save), `quality.rs`, `material.rs`, `sky.rs`,
-//! `file_dialog.rs`, `debug.rs`, `widgets.rs` (sliders from [`crate::settings::ranges`]).
+//! `file_dialog.rs`, `spray.rs`, `debug.rs`, `widgets.rs` (sliders from [`crate::settings::ranges`]).
 
 mod debug;
 mod file_dialog;
@@ -39,6 +41,7 @@ mod quality;
 mod read_outs;
 mod settings_editor;
 mod sky;
+mod spray;
 mod widgets;
 
 pub use settings_editor::{OceanEditorContext, ocean_settings_editor};
@@ -61,6 +64,7 @@ use crate::{
     settings::{OceanRange, OceanSettings, ranges},
     sim::{OceanClock, OceanImages, OceanPassTiming, OceanTexturePrecision},
     sky::OceanSky,
+    spray::{OceanSpray, OceanSprayStats},
     surface::{OceanSurface, OceanViewCosts, OceanViews},
 };
 
@@ -182,6 +186,7 @@ struct PanelInputs<'w, 's> {
     views: Option<Res<'w, OceanViews>>,
     view_costs: Option<Res<'w, OceanViewCosts>>,
     cameras: Query<'w, 's, (&'static Camera, Option<&'static Name>)>,
+    spray_stats: Option<Res<'w, OceanSprayStats>>,
 }
 
 /// The panel.
@@ -199,6 +204,7 @@ fn ocean_panel(
     mut image_assets: ResMut<Assets<Image>>,
     mut debug: ResMut<OceanDebugTexture>,
     mut quality: Option<ResMut<OceanQualityController>>,
+    mut spray: Option<ResMut<OceanSpray>>,
     mut commands: Commands,
     inputs: PanelInputs,
 ) -> Result {
@@ -240,6 +246,7 @@ fn ocean_panel(
     let mut material_changed = false;
     let mut new_sky: Option<OceanSky> = None;
     let mut edited_quality: Option<OceanQualityController> = None;
+    let mut edited_spray: Option<OceanSpray> = None;
     let mut open = state.open;
     let editor = OceanEditorContext {
         max_fft_size: inputs
@@ -270,6 +277,9 @@ fn ocean_panel(
                 ui.label("No OceanSurface with an OceanMaterial in the scene.");
             }
             new_sky = sky::sky(ui, &mut state, &mut image_assets);
+            if let Some(spray) = spray.as_deref() {
+                edited_spray = spray::spray_panel(ui, spray, inputs.spray_stats.as_deref());
+            }
             debug::debug_panel(
                 ui,
                 &mut edited_debug,
@@ -287,6 +297,9 @@ fn ocean_panel(
     }
     if edited != *settings {
         *settings = edited;
+    }
+    if let (Some(edited), Some(spray)) = (edited_spray, spray.as_mut()) {
+        **spray = edited;
     }
     if edited_debug.enabled != debug.enabled
         || edited_debug.source != debug.source

@@ -13,7 +13,9 @@
 //! four cache lines per cascade. Because the surface point above texel x⃗₀ is x⃗₀ + λD(x⃗₀), the
 //! water above (x, z) is found by Newton's method on x⃗₀ + λD(x⃗₀) = (x, z) with the Jacobian of
 //! the map, starting from x⃗₀ = (x, z), at most [`MAX_ITERATIONS`] steps, stopping when the
-//! residual is below [`TOLERANCE`] m (reported in every sample).
+//! residual is below [`TOLERANCE`] m (reported in every sample). Where the question is not "the
+//! water above this point" but "where are the surface's points" (spray from a sampled patch of
+//! sea), [`OceanWaves::surface_points_at`] evaluates the fields once at given sources, no search.
 //!
 //! Two ways to ask, by what they cost and what they give:
 //!
@@ -54,7 +56,8 @@ use bevy::{math::DVec2, prelude::*};
 
 pub use exact::OceanWaveQuery;
 pub use sample::{
-    MAX_ITERATIONS, OceanWaterSample, OceanWaveFields, TOLERANCE, texture_coordinate,
+    MAX_ITERATIONS, OceanSurfacePoint, OceanWaterSample, OceanWaveFields, TOLERANCE,
+    texture_coordinate,
 };
 pub use settings::OceanWaveQuerySettings;
 pub use worker::OceanWaveQueryStats;
@@ -144,6 +147,24 @@ impl OceanWaves {
         match &self.fields {
             Some(fields) => fields.sample_many(points, time),
             None => points.iter().map(|&p| OceanWaterSample::still(p)).collect(),
+        }
+    }
+
+    /// The surface points that start from each of `sources` (undisplaced positions, sea
+    /// coordinates) at `time` (s), from the newest fields moved to it
+    /// ([`OceanWaveFields::surface_points`]: one evaluation per point, no search); before any
+    /// fields, still water at the sources.
+    pub fn surface_points_at(&mut self, sources: &[DVec2], time: f64) -> Vec<OceanSurfacePoint> {
+        self.sampled = true;
+        match &self.fields {
+            Some(fields) => fields.surface_points(sources, time),
+            None => sources
+                .iter()
+                .map(|&p| OceanSurfacePoint {
+                    position: p,
+                    water: OceanWaterSample::still(p),
+                })
+                .collect(),
         }
     }
 

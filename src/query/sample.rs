@@ -27,8 +27,14 @@ pub struct OceanWaterSample {
     pub height: f64,
     /// Unit surface normal there.
     pub normal: DVec3,
-    /// Jacobian determinant of the choppy displacement there (below the foam threshold: foam).
+    /// Jacobian determinant of the choppy displacement there: how the drawn surface is
+    /// stretched (below 0: folded).
     pub jacobian: f64,
+    /// Jacobian determinant of the physical displacement there (choppiness 1): what the
+    /// breaking criterion reads (foam grows where it is below
+    /// [`OceanBreaking::threshold`](crate::sea::OceanBreaking::threshold)), at the queries'
+    /// resolution rather than the foam grid's.
+    pub breaking_jacobian: f64,
     /// Velocity of the water surface there (the orbital velocity of the surface particle),
     /// m/s: (λ ∂D_x/∂t, ∂h/∂t, λ ∂D_z/∂t).
     pub velocity: DVec3,
@@ -53,6 +59,7 @@ impl OceanWaterSample {
             height: 0.0,
             normal: DVec3::Y,
             jacobian: 1.0,
+            breaking_jacobian: 1.0,
             velocity: DVec3::ZERO,
             source: point,
             residual: 0.0,
@@ -161,6 +168,16 @@ impl FieldGrid {
     }
 }
 
+/// A point of the water surface: where a surface particle is and the water there
+/// ([`OceanWaveFields::surface_points`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OceanSurfacePoint {
+    /// Where the point lies (world x, z), m.
+    pub position: DVec2,
+    /// The water there; its `source` is the point's undisplaced position, its residual 0.
+    pub water: OceanWaterSample,
+}
+
 /// Every cascade's fields at one time: what samples are computed from.
 #[derive(Clone, Debug)]
 pub struct OceanWaveFields {
@@ -237,10 +254,12 @@ impl Inversion {
         );
         let jacobian = (1.0 + lambda * fields.dx_dx) * (1.0 + lambda * fields.dz_dz)
             - (lambda * fields.dx_dz).powi(2);
+        let breaking_jacobian = (1.0 + fields.dx_dx) * (1.0 + fields.dz_dz) - fields.dx_dz.powi(2);
         OceanWaterSample {
             height: fields.height,
             normal: tangent_z.cross(tangent_x).normalize_or(DVec3::Y),
             jacobian,
+            breaking_jacobian,
             velocity: fields.velocity,
             source: self.source,
             residual: self.residual,
@@ -308,6 +327,29 @@ impl OceanWaveFields {
         inversion.sample(lambda, self.time)
     }
 
+    /// The surface points that start from each of `sources` (undisplaced positions x⃗₀, world
+    /// x, z in m) at `time`: where each lies, x⃗₀ + λD(x⃗₀), and the water there, from one
+    /// evaluation of the fields per point (no inversion: [`Self::sample`] searches for the
+    /// source under a given point). Uniform sources sample the sea as its foam grid does, per
+    /// unit of undisplaced area.
+    pub fn surface_points(&self, sources: &[DVec2], time: f64) -> Vec<OceanSurfacePoint> {
+        let dt = time - self.time;
+        let lambda = self.choppiness;
+        sources
+            .iter()
+            .map(|&source| {
+                let mut inversion = Inversion::new(source);
+                inversion.fields = self.fields_at(source, dt);
+                let position = source + lambda * inversion.fields.displacement;
+                inversion.target = position;
+                OceanSurfacePoint {
+                    position,
+                    water: inversion.sample(lambda, self.time),
+                }
+            })
+            .collect()
+    }
+
     /// The water above each of `targets` at `time`: [`Self::sample`] of each, to the bit,
     /// [`BATCH`] points stepped together (their cache misses overlap).
     pub fn sample_many(&self, targets: &[DVec2], time: f64) -> Vec<OceanWaterSample> {
@@ -353,6 +395,46 @@ mod tests {
             worst = worst.max(sample.residual);
         }
         assert!(worst <= TOLERANCE * 10.0, "worst residual {worst} m");
+    }
+
+    /// A surface point is where the search finds it: the water above its position starts from
+    /// its source, with its height; the physical Jacobian is the drawn one at choppiness 1.
+    #[test]
+    fn surface_points_are_what_the_search_finds_above_them() {
+        let mut s = settings();
+        s.choppiness = 1.4;
+        let mut query = OceanWaveQuery::new(&OceanSea::new(&s));
+        query.sample(DVec2::ZERO, 7.0);
+        let fields = query.fields().expect("prepared").clone();
+        let sources: Vec<DVec2> = (0..200)
+            .map(|i| DVec2::new(f64::from(i) * 5.3 - 500.0, f64::from(i % 23) * 9.1 - 90.0))
+            .collect();
+        let mut folded = 0;
+        for point in fields.surface_points(&sources, 7.0) {
+            let found = fields.sample(point.position, 7.0);
+            assert_eq!(point.water.residual, 0.0);
+            if point.water.jacobian > 0.1 {
+                assert!(
+                    (found.source - point.water.source).length() < 1e-3,
+                    "{point:?}"
+                );
+                assert!(
+                    (found.height - point.water.height).abs() < 1e-3,
+                    "{point:?}"
+                );
+            } else {
+                folded += 1;
+            }
+            assert!(point.water.breaking_jacobian.is_finite());
+        }
+        assert!(folded < 20, "{folded} of 200 folded");
+        s.choppiness = 1.0;
+        let mut query = OceanWaveQuery::new(&OceanSea::new(&s));
+        let sample = query.sample(DVec2::new(12.0, -3.0), 7.0);
+        assert!(
+            (sample.jacobian - sample.breaking_jacobian).abs() < 1e-12,
+            "{sample:?}"
+        );
     }
 
     /// Stepping points together changes nothing: every sample is the single point's, to the

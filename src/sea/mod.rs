@@ -38,7 +38,8 @@ use crate::{
 };
 
 pub use breaking::{
-    NO_BREAKING, OceanBreaking, RESPONSE, WHITECAP_ONSET, deviations_for, jacobian_deviation,
+    MIN_DEVIATION, NO_BREAKING, OceanBreaking, RESPONSE, WHITECAP_ONSET, deviations_for,
+    jacobian_deviation,
 };
 
 /// The sea of the current settings: what every stage of the ocean reads instead of deriving it

@@ -506,6 +506,66 @@ pub const BUOYANCY: [OceanRange; 5] = [
     BUOYANCY_RESOLUTION,
 ];
 
+// OceanSpray.
+
+/// `min_wind`: the wind below which no spray is thrown.
+pub const SPRAY_MIN_WIND: OceanRange =
+    OceanRange::linear("min_wind", "from wind", (0.0, 60.0), 7.0, "m/s");
+/// `wind_ramp`: the wind above `min_wind` at which the spray reaches its full density.
+pub const SPRAY_WIND_RAMP: OceanRange =
+    OceanRange::linear("wind_ramp", "full above", (0.1, 30.0), 4.0, "m/s");
+/// `density`: particles per square metre of new whitecap.
+pub const SPRAY_DENSITY: OceanRange =
+    OceanRange::log("density", "density", (0.01, 100.0), 3.0, "1/m²");
+/// `radius`: the disc around the camera where spray is made.
+pub const SPRAY_RADIUS: OceanRange =
+    OceanRange::log("radius", "radius", (10.0, 2000.0), 150.0, "m");
+/// `clearance`: the distance around the camera where no spray is launched.
+pub const SPRAY_CLEARANCE: OceanRange =
+    OceanRange::linear("clearance", "clearance", (0.0, 100.0), 6.0, "m");
+/// `samples`: surface points sampled per frame.
+pub const SPRAY_SAMPLES: OceanRange =
+    OceanRange::log("samples", "samples", (16.0, 4096.0), 512.0, "");
+/// `max_particles`: the most particles alive.
+pub const SPRAY_MAX_PARTICLES: OceanRange = OceanRange::log(
+    "max_particles",
+    "most particles",
+    (1024.0, 262_144.0),
+    65_536.0,
+    "",
+);
+/// `lift`: the largest upward launch speed.
+pub const SPRAY_LIFT: OceanRange = OceanRange::linear("lift", "lift", (0.0, 20.0), 4.0, "m/s");
+/// `wind_share`: the share of the wind's speed a particle is launched with.
+pub const SPRAY_WIND_SHARE: OceanRange =
+    OceanRange::linear("wind_share", "wind share", (0.0, 1.0), 0.3, "");
+/// `drag`: the air's drag toward the wind's velocity.
+pub const SPRAY_DRAG: OceanRange = OceanRange::linear("drag", "drag", (0.0, 20.0), 1.5, "1/s");
+/// `lifetime`: the longest flight.
+pub const SPRAY_LIFETIME: OceanRange =
+    OceanRange::linear("lifetime", "lifetime", (0.1, 10.0), 2.5, "s");
+/// `size`: a particle's sprite diameter.
+pub const SPRAY_SIZE: OceanRange = OceanRange::log("size", "size", (0.01, 2.0), 0.3, "m");
+/// `opacity`: a particle's opacity at the height of its flight.
+pub const SPRAY_OPACITY: OceanRange = OceanRange::linear("opacity", "opacity", (0.0, 1.0), 0.7, "");
+
+/// Every range of `OceanSpray` ([`crate::spray::OceanSpray::RANGES`]).
+pub const SPRAY: [OceanRange; 13] = [
+    SPRAY_MIN_WIND,
+    SPRAY_WIND_RAMP,
+    SPRAY_DENSITY,
+    SPRAY_RADIUS,
+    SPRAY_CLEARANCE,
+    SPRAY_SAMPLES,
+    SPRAY_MAX_PARTICLES,
+    SPRAY_LIFT,
+    SPRAY_WIND_SHARE,
+    SPRAY_DRAG,
+    SPRAY_LIFETIME,
+    SPRAY_SIZE,
+    SPRAY_OPACITY,
+];
+
 // OceanStepRepeat.
 
 /// Identical steps one submission records (benchmarks; a game records one).
@@ -542,15 +602,16 @@ pub const DEBUG_OFFSET: OceanRange =
 pub const DEBUG_TEXTURE: [OceanRange; 2] = [DEBUG_SCALE, DEBUG_OFFSET];
 
 /// Every range of the table, owner by owner: [`SETTINGS`], [`MATERIAL`], [`SURFACE`],
-/// [`QUALITY`], [`QUERY`], [`BUOYANCY`], [`STEP`], [`PANEL`], [`DEBUG_TEXTURE`].
+/// [`QUALITY`], [`QUERY`], [`BUOYANCY`], [`SPRAY`], [`STEP`], [`PANEL`], [`DEBUG_TEXTURE`].
 pub fn all() -> impl Iterator<Item = &'static OceanRange> {
-    let lists: [&'static [OceanRange]; 9] = [
+    let lists: [&'static [OceanRange]; 10] = [
         &SETTINGS,
         &MATERIAL,
         &SURFACE,
         &QUALITY,
         &QUERY,
         &BUOYANCY,
+        &SPRAY,
         &STEP,
         &PANEL,
         &DEBUG_TEXTURE,
@@ -609,7 +670,7 @@ mod tests {
         // Without the feature there is no panel: its list is the table's alone.
         #[cfg(not(feature = "egui"))]
         let panel: &[OceanRange] = &PANEL;
-        let owners: [(&str, &[OceanRange], &[OceanRange]); 9] = [
+        let owners: [(&str, &[OceanRange], &[OceanRange]); 10] = [
             (
                 "OceanSettings",
                 crate::settings::OceanSettings::RANGES,
@@ -640,6 +701,7 @@ mod tests {
                 crate::buoyancy::OceanBuoyancy::RANGES,
                 &BUOYANCY,
             ),
+            ("OceanSpray", crate::spray::OceanSpray::RANGES, &SPRAY),
             (
                 "OceanDebugTexture",
                 crate::debug_texture::OceanDebugTexture::RANGES,

@@ -16,5 +16,7 @@ mod probe;
 mod query;
 mod render;
 mod simulation;
+#[cfg(feature = "spray")]
+mod spray;
 mod stress;
 mod views;

@@ -149,6 +149,7 @@ fn doc_comments_follow_the_ranges() {
         (include_str!("../../surface/mod.rs"), &SURFACE),
         (include_str!("../../quality.rs"), &QUALITY),
         (include_str!("../../buoyancy/mod.rs"), &BUOYANCY),
+        (include_str!("../../spray/mod.rs"), &SPRAY),
         (include_str!("../../gui/mod.rs"), &PANEL),
     ];
     for (source, ranges) in owners {
