@@ -161,7 +161,7 @@ fn frame_queries(c: &mut Criterion) {
     group.finish();
 }
 
-/// The spray's main-thread cost per frame in the storm: the default 512 surface points sampled
+/// The spray's main-thread cost per frame in the storm: the default 256 surface points sampled
 /// from the queries' fields (default resolution) and rated, and the frame's sites chosen.
 fn spray_plan(c: &mut Criterion) {
     let settings = OceanSettings::preset("storm").expect("the storm preset");
@@ -170,7 +170,7 @@ fn spray_plan(c: &mut Criterion) {
     assert!(waves.wait_for_current_fields(Duration::from_secs(120)));
     let spray = OceanSpray::default();
     let mut planner = OceanSprayPlanner::new(1);
-    c.bench_function("spray plan of a storm frame (512 points)", |b| {
+    c.bench_function("spray plan of a storm frame (256 points)", |b| {
         b.iter(|| {
             black_box(planner.plan(
                 &spray,

@@ -525,7 +525,7 @@ pub const SPRAY_CLEARANCE: OceanRange =
     OceanRange::linear("clearance", "clearance", (0.0, 100.0), 6.0, "m");
 /// `samples`: surface points sampled per frame.
 pub const SPRAY_SAMPLES: OceanRange =
-    OceanRange::log("samples", "samples", (16.0, 4096.0), 512.0, "");
+    OceanRange::log("samples", "samples", (16.0, 4096.0), 256.0, "");
 /// `max_particles`: the most particles alive.
 pub const SPRAY_MAX_PARTICLES: OceanRange = OceanRange::log(
     "max_particles",

@@ -87,7 +87,7 @@ pub struct OceanSpray {
     /// Distance from the camera within which no spray is launched and any flying spray
     /// vanishes (at half of it), so that no sprite fills the view, m, in [0, 100]. Default 6.
     pub clearance: f32,
-    /// Surface points sampled per frame over the disc, in [16, 4096]. Default 512.
+    /// Surface points sampled per frame over the disc, in [16, 4096]. Default 256.
     pub samples: u32,
     /// Most particles alive, in [1024, 262144]. Default 65536 (changing it rebuilds the effect).
     pub max_particles: u32,
