@@ -270,6 +270,18 @@ mod tests {
         app.init_resource::<SettingsChanges>()
             .add_systems(Last, count_settings_changes);
         run_headless(&mut app, &options).unwrap();
+        // Without feature `spray` nothing plans or emits spray.
+        #[cfg(not(feature = "spray"))]
+        assert!(
+            app.world()
+                .get_resource::<bevy_ocean::spray::OceanSprayStats>()
+                .is_none()
+                && app
+                    .world()
+                    .get_resource::<bevy_ocean::spray::OceanSprayPlan>()
+                    .is_none(),
+            "spray without the feature"
+        );
         // An open panel does not touch the settings (the first frame sees them inserted).
         let changes = app.world().resource::<SettingsChanges>().0;
         assert_eq!(changes, 1, "OceanSettings changed in {changes} frames");

@@ -7,8 +7,9 @@
 //! particle counter falls in (the counter modulo the total runs once through 0 … total − 1 over
 //! a frame's particles, so every slot gets exactly its count), spreads over the sampled points'
 //! spacing, rises with a random share of `lift`, falls under gravity with a drag toward the
-//! wind, fades in and out over its life and dies when it falls back to the height of the crest
-//! it left, or comes within half the clearance of the camera. It is drawn as a soft round puff
+//! wind, fades in as it leaves the water and out as it comes back to it (over 0.3 m of height)
+//! or nears its lifetime, and dies when it falls back to the height of the crest it left, or
+//! comes within half the clearance of the camera. It is drawn as a soft round puff
 //! facing the camera, of the plan's radiance ([`super::spray_radiance`]: the foam's colour lit
 //! by the sun and the sky).
 //!
@@ -157,8 +158,11 @@ const SPACING: &str = "spacing";
 const WIND: &str = "wind";
 /// The primary camera's position, m.
 const CAMERA: &str = "camera";
-/// A puff's radiance times the exposure.
+/// A puff's radiance times the exposure, and its opacity's share.
 const LIGHT: &str = "light";
+
+/// Height over which a puff fades in after leaving the water and out before meeting it, m.
+const FADE_HEIGHT: f32 = 0.3;
 
 /// Texels per side of the puff's texture.
 const PUFF_SIZE: u32 = 32;
@@ -198,7 +202,7 @@ fn spray_effect(look: &SprayLook, names: &PropertyNames) -> EffectAsset {
     let spacing = w.add_property(SPACING, Value::from(1.0f32));
     let wind = w.add_property(WIND, Value::from(Vec3::ZERO));
     let camera = w.add_property(CAMERA, Value::from(Vec3::ZERO));
-    let light = w.add_property(LIGHT, Value::from(Vec3::ONE));
+    let light = w.add_property(LIGHT, Value::from(Vec4::ONE));
     let positions: Vec<_> = names
         .positions
         .iter()
@@ -273,10 +277,18 @@ fn spray_effect(look: &SprayLook, names: &PropertyNames) -> EffectAsset {
     let init_velocity =
         SetAttributeModifier::new(Attribute::VELOCITY, (velocity + rise + scatter).expr());
     let init_age = SetAttributeModifier::new(Attribute::AGE, w.lit(0.0).expr());
-    let init_color = SetAttributeModifier::new(
-        Attribute::HDR_COLOR,
-        w.prop(light).vec4_xyz_w(w.lit(1.0)).expr(),
-    );
+    // The puff's colour: the plan's light, its opacity fading in over the first FADE_HEIGHT
+    // above the crest it left and out over the last above the water it lands on; set at
+    // launch and again every frame (the light follows the sun).
+    let color = || {
+        let light = w.prop(light);
+        let rgb = light.clone().x().vec3(light.clone().y(), light.clone().z());
+        let above =
+            (w.attr(Attribute::POSITION).y() - w.attr(Attribute::F32_0)) * w.lit(1.0 / FADE_HEIGHT);
+        rgb.vec4_xyz_w(light.w() * above.saturate()).expr()
+    };
+    let init_color = SetAttributeModifier::new(Attribute::HDR_COLOR, color());
+    let update_color = SetAttributeModifier::new(Attribute::HDR_COLOR, color());
     let init_lifetime = SetAttributeModifier::new(
         Attribute::LIFETIME,
         (w.lit(look.lifetime) * w.lit(0.6).uniform(w.lit(1.0))).expr(),
@@ -307,11 +319,11 @@ fn spray_effect(look: &SprayLook, names: &PropertyNames) -> EffectAsset {
         .with_kill_inside(true);
 
     let mut fade = Gradient::new();
-    // Multiplies the puff's colour: only its opacity changes over its life.
+    // Multiplies the puff's colour: only its opacity changes over its life (out at the end of
+    // a flight that lasts its whole lifetime).
     let white = |alpha: f32| Vec4::new(1.0, 1.0, 1.0, alpha);
-    fade.add_key(0.0, white(0.0));
-    fade.add_key(0.1, white(look.opacity));
-    fade.add_key(0.6, white(look.opacity));
+    fade.add_key(0.0, white(look.opacity));
+    fade.add_key(0.7, white(look.opacity));
     fade.add_key(1.0, white(0.0));
 
     let texture_slot = w.lit(0u32).expr();
@@ -333,6 +345,7 @@ fn spray_effect(look: &SprayLook, names: &PropertyNames) -> EffectAsset {
     .init(init_lifetime)
     .init(init_size)
     .update(update_accel)
+    .update(update_color)
     .update(update_land)
     .update(update_clear)
     .render(ParticleTextureModifier {

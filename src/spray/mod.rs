@@ -193,8 +193,9 @@ pub struct OceanSprayPlan {
     /// The primary camera's position, world space, m: flying spray vanishes near it.
     pub camera: Vec3,
     /// The radiance of a puff at full opacity, times the camera's exposure (what the sprite
-    /// draws): [`spray_radiance`].
-    pub light: Vec3,
+    /// draws), and in alpha the share of its opacity the light leaves (0 at night):
+    /// [`spray_radiance`].
+    pub light: Vec4,
 }
 
 /// Share of the sun's illuminance the clear sky adds on a puff (its irradiance from the whole
@@ -206,19 +207,20 @@ pub const SKY_SHARE: f32 = 0.2;
 /// lit by the sun, `sun` = its illuminance (lux, times its linear colour) and the unit
 /// direction toward it. A puff is seen half lit by the sun on average (a sphere's mean lit
 /// share) and lit all round by the sky (`SKY_SHARE` of the sun): L = ρ E (½ + s) / π, fading
-/// out as the sun sets (from 6° above the horizon to 3° below). Without a sun, the albedo
-/// itself (an unlit sprite).
-pub fn spray_radiance(albedo: Vec3, sun: Option<(Vec3, Vec3)>, exposure: f32) -> Vec3 {
+/// out as the sun sets (from 6° above the horizon to 3° below), puffs and all: the alpha is
+/// that daylight share, so that spray in the dark is not drawn as black dots. Without a sun,
+/// the albedo itself (an unlit sprite). A non-finite input gives nothing drawn.
+pub fn spray_radiance(albedo: Vec3, sun: Option<(Vec3, Vec3)>, exposure: f32) -> Vec4 {
     let Some((illuminance, toward)) = sun else {
-        return albedo;
+        return albedo.extend(1.0);
     };
     let daylight = ((toward.y + 0.05) / 0.15).clamp(0.0, 1.0);
     let light = albedo * illuminance * (0.5 + SKY_SHARE) / std::f32::consts::PI;
-    let radiance = light * daylight * exposure;
+    let radiance = (light * daylight * exposure).extend(daylight);
     if radiance.is_finite() {
         radiance
     } else {
-        Vec3::ZERO
+        Vec4::ZERO
     }
 }
 

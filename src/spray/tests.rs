@@ -240,6 +240,31 @@ fn the_system_plans_spray_unless_it_is_off() {
     assert_eq!(run(&mut blind, 30), 0);
 }
 
+/// A puff under a noon sun is the foam's colour lit by it and the sky, times the exposure; it
+/// fades out, opacity too, as the sun sets; without a sun it is its albedo; bad light draws
+/// nothing.
+#[test]
+fn spray_is_lit_like_foam_and_vanishes_at_night() {
+    let albedo = Vec3::new(0.8, 0.85, 0.87);
+    let exposure = bevy::camera::Exposure { ev100: 15.0 }.exposure();
+    let noon = spray_radiance(albedo, Some((Vec3::splat(100_000.0), Vec3::Y)), exposure);
+    let expected = albedo * 100_000.0 * (0.5 + SKY_SHARE) / std::f32::consts::PI * exposure;
+    assert!(
+        (noon.truncate() - expected).length() < 1e-4 * expected.length(),
+        "{noon}"
+    );
+    assert_eq!(noon.w, 1.0);
+    let low = Vec3::new(1.0, 0.02, 0.0).normalize();
+    let dusk = spray_radiance(albedo, Some((Vec3::splat(100_000.0), low)), exposure);
+    assert!(dusk.w > 0.0 && dusk.w < 1.0 && dusk.x < noon.x, "{dusk}");
+    let night = Vec3::new(1.0, -0.2, 0.0).normalize();
+    let dark = spray_radiance(albedo, Some((Vec3::splat(100_000.0), night)), exposure);
+    assert_eq!(dark, Vec4::ZERO);
+    assert_eq!(spray_radiance(albedo, None, exposure), albedo.extend(1.0));
+    let bad = spray_radiance(albedo, Some((Vec3::splat(f32::NAN), Vec3::Y)), exposure);
+    assert_eq!(bad, Vec4::ZERO);
+}
+
 /// Bad settings are clamped with one warning naming the field; the planner stays finite.
 #[test]
 fn bad_settings_are_clamped_with_a_warning() {

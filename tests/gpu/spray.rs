@@ -68,7 +68,7 @@ fn the_effect_draws_each_site_s_particles_around_it() {
                 wind: Vec3::ZERO,
                 camera: EYE,
                 // White at full opacity (no tonemapping).
-                light: Vec3::ONE,
+                light: Vec4::ONE,
             })
             .init_resource::<OceanSprayStats>()
             .add_systems(
