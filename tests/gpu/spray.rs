@@ -1,17 +1,16 @@
 //! The spray's bevy_hanabi effect (feature `spray`) against the plan it is handed: a fixed plan
 //! of two launch sites, seen from straight above, draws its particles around the two sites
-//! only, in the proportion of their counts (9:3 per frame) (each particle takes its site's slot on the GPU).
+//! only, in the proportion of their counts (9:3 per frame): each particle takes its site's slot
+//! on the GPU.
 
-use bevy::{
-    camera::{RenderTarget, ScalingMode},
-    core_pipeline::tonemapping::Tonemapping,
-    prelude::*,
-    render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages},
-};
+use bevy::{camera::ScalingMode, core_pipeline::tonemapping::Tonemapping, prelude::*};
 use bevy_hanabi::{EffectSystems, HanabiPlugin};
-use bevy_ocean::spray::{
-    OceanSpray, OceanSprayPlan, OceanSpraySite, OceanSprayStats,
-    hanabi::{emit_ocean_spray, sync_ocean_spray_effect},
+use bevy_ocean::{
+    headless::{OceanScreenshotTarget, add_screenshot_target},
+    spray::{
+        OceanSpray, OceanSprayPlan, OceanSpraySite, OceanSprayStats,
+        hanabi::{emit_ocean_spray, sync_ocean_spray_effect},
+    },
 };
 
 use bevy_ocean_dev::harness::GpuApp;
@@ -26,21 +25,6 @@ const SITES: [(f32, u32); 2] = [(-14.0, 9), (14.0, 3)];
 const EYE: Vec3 = Vec3::new(0.0, 50.0, 0.0);
 /// The spread of a site's particles, m.
 const SPACING: f32 = 16.0;
-
-fn target(app: &mut App) -> Handle<Image> {
-    let mut image = Image::new_uninit(
-        Extent3d {
-            width: SIZE,
-            height: SIZE,
-            depth_or_array_layers: 1,
-        },
-        TextureDimension::D2,
-        TextureFormat::Rgba8UnormSrgb,
-        default(),
-    );
-    image.texture_descriptor.usage |= TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC;
-    app.world_mut().resource_mut::<Assets<Image>>().add(image)
-}
 
 #[test]
 fn the_effect_draws_each_site_s_particles_around_it() {
@@ -77,8 +61,9 @@ fn the_effect_draws_each_site_s_particles_around_it() {
                     .chain()
                     .after(EffectSystems::TickSpawners),
             );
-        let handle = target(app);
-        image = Some(handle.clone());
+        add_screenshot_target(app, UVec2::splat(SIZE));
+        let target = app.world().resource::<OceanScreenshotTarget>().clone();
+        image = Some(target.0.clone());
         app.world_mut().spawn((
             Camera3d::default(),
             Camera {
@@ -93,7 +78,7 @@ fn the_effect_draws_each_site_s_particles_around_it() {
                 ..OrthographicProjection::default_3d()
             }),
             Tonemapping::None,
-            RenderTarget::Image(handle.into()),
+            target.render_target(),
             Transform::from_translation(EYE).looking_at(Vec3::ZERO, Vec3::Z),
             Msaa::Off,
         ));
