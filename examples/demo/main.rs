@@ -247,14 +247,21 @@ mod tests {
         parse_args(list.iter().map(std::string::ToString::to_string))
     }
 
-    /// Runs the demo headless; returns the screenshot's RGBA8 pixels.
-    fn run(panel: bool, name: &str) -> (image::RgbaImage, std::path::PathBuf) {
+    /// A headless run of `frames` frames at 480×270 of `preset` under the gradient sky (Bevy's
+    /// atmosphere crashes lavapipe, see the README), with `extra` arguments; its options and
+    /// the screenshot's path (named after `name`).
+    fn headless_options(
+        name: &str,
+        frames: u32,
+        preset: &str,
+        extra: &[&str],
+    ) -> (Options, std::path::PathBuf) {
         let path =
             std::env::temp_dir().join(format!("bevy_ocean_demo_{name}_{}.png", std::process::id()));
-        // The gradient sky: Bevy's atmosphere crashes lavapipe (see the README).
-        let options = args(&[
+        let frames = frames.to_string();
+        let mut list = vec![
             "--frames",
-            "8",
+            &frames,
             "--screenshot",
             path.to_str().unwrap(),
             "--size",
@@ -262,9 +269,15 @@ mod tests {
             "--sky",
             "gradient",
             "--preset",
-            "moderate_breeze",
-        ])
-        .unwrap();
+            preset,
+        ];
+        list.extend_from_slice(extra);
+        (args(&list).unwrap(), path)
+    }
+
+    /// Runs the demo headless; returns the screenshot's RGBA8 pixels.
+    fn run(panel: bool, name: &str) -> (image::RgbaImage, std::path::PathBuf) {
+        let (options, path) = headless_options(name, 8, "moderate_breeze", &[]);
         let mut app = build_app(&options);
         app.world_mut().resource_mut::<OceanEguiState>().open = panel;
         app.init_resource::<SettingsChanges>()
@@ -378,26 +391,12 @@ mod tests {
     /// The storm headless with and without `--no-spray`: its stats, and its last frame.
     #[cfg(feature = "spray")]
     fn storm(spray: bool) -> (image::RgbaImage, Option<bevy_ocean::spray::OceanSprayStats>) {
-        let name = if spray { "spray" } else { "no_spray" };
-        let path =
-            std::env::temp_dir().join(format!("bevy_ocean_demo_{name}_{}.png", std::process::id()));
-        let mut list = vec![
-            "--frames",
-            "40",
-            "--screenshot",
-            path.to_str().unwrap(),
-            "--size",
-            "480x270",
-            "--sky",
-            "gradient",
-            "--preset",
-            "storm",
-            "--hide-panel",
-        ];
-        if !spray {
-            list.push("--no-spray");
-        }
-        let options = args(&list).unwrap();
+        let (name, extra): (_, &[&str]) = if spray {
+            ("spray", &["--hide-panel"])
+        } else {
+            ("no_spray", &["--hide-panel", "--no-spray"])
+        };
+        let (options, path) = headless_options(name, 40, "storm", extra);
         let mut app = build_app(&options);
         if spray {
             // Sprites big enough to cover whole pixels at this size.

@@ -156,6 +156,8 @@ const TOTAL: &str = "total";
 const SPACING: &str = "spacing";
 /// The wind's velocity, m/s.
 const WIND: &str = "wind";
+/// The sea's gravity, m/s².
+const GRAVITY: &str = "gravity";
 /// The primary camera's position, m.
 const CAMERA: &str = "camera";
 /// A puff's radiance times the exposure, and its opacity's share.
@@ -201,6 +203,7 @@ fn spray_effect(look: &SprayLook, names: &PropertyNames) -> EffectAsset {
     let total = w.add_property(TOTAL, Value::from(1u32));
     let spacing = w.add_property(SPACING, Value::from(1.0f32));
     let wind = w.add_property(WIND, Value::from(Vec3::ZERO));
+    let gravity = w.add_property(GRAVITY, Value::from(0.0f32));
     let camera = w.add_property(CAMERA, Value::from(Vec3::ZERO));
     let light = w.add_property(LIGHT, Value::from(Vec4::ONE));
     let positions: Vec<_> = names
@@ -298,8 +301,8 @@ fn spray_effect(look: &SprayLook, names: &PropertyNames) -> EffectAsset {
         (w.lit(look.size) * w.lit(0.5).uniform(w.lit(1.5))).expr(),
     );
     // Gravity, and the air's drag toward the wind.
-    let accel =
-        w.lit(Vec3::NEG_Y * 9.81) + (w.prop(wind) - w.attr(Attribute::VELOCITY)) * w.lit(look.drag);
+    let accel = w.lit(Vec3::NEG_Y) * w.prop(gravity)
+        + (w.prop(wind) - w.attr(Attribute::VELOCITY)) * w.lit(look.drag);
     let update_accel = AccelModifier::new(accel.expr());
     // Dies on falling back to the crest's height: inside a tall box whose top is there.
     let depth = 1.0e4;
@@ -425,6 +428,7 @@ pub fn emit_ocean_spray(
         properties.set(TOTAL, Value::from(plan.total));
         properties.set(SPACING, Value::from(plan.spacing));
         properties.set(WIND, Value::from(plan.wind));
+        properties.set(GRAVITY, Value::from(plan.gravity));
         properties.set(CAMERA, Value::from(plan.camera));
         properties.set(LIGHT, Value::from(plan.light));
         spawner.spawn_count = plan.total;

@@ -190,6 +190,9 @@ pub struct OceanSprayPlan {
     pub spacing: f32,
     /// The wind's velocity at 10 m, world space, m/s: what the drag pulls toward.
     pub wind: Vec3,
+    /// The sea's gravitational acceleration g, m/s² (the settings' `gravity`): what the
+    /// particles fall with.
+    pub gravity: f32,
     /// The primary camera's position, world space, m: flying spray vanishes near it.
     pub camera: Vec3,
     /// The radiance of a puff at full opacity, times the camera's exposure (what the sprite
@@ -300,7 +303,7 @@ impl OceanSprayPlanner {
         let wind = f64::from(sea.settings.wind_speed);
         let factor = spray.wind_factor(wind);
         let breaking: &OceanBreaking = &sea.breaking;
-        let direction = f64::from(sea.settings.wind_direction).to_radians();
+        let direction = sea.spectrum.wind_direction;
         let wind_velocity = DVec3::new(direction.cos(), 0.0, direction.sin()) * wind;
         let radius = f64::from(spray.radius);
         let clearance = f64::from(spray.clearance).min(radius);
@@ -309,6 +312,7 @@ impl OceanSprayPlanner {
         let mut plan = OceanSprayPlan {
             spacing: area.sqrt() as f32,
             wind: wind_velocity.as_vec3(),
+            gravity: sea.spectrum.dispersion.gravity as f32,
             ..default()
         };
         let rate = f64::from(spray.density) * factor * breaking.growth;

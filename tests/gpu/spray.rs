@@ -50,6 +50,7 @@ fn the_effect_draws_each_site_s_particles_around_it() {
                 total: SITES.iter().map(|s| s.1).sum(),
                 spacing: SPACING,
                 wind: Vec3::ZERO,
+                gravity: 9.81,
                 camera: EYE,
                 // White at full opacity (no tonemapping).
                 light: Vec4::ONE,
